@@ -1,0 +1,42 @@
+# Marionette: every target sets itself up on a fresh Debian 12 machine (as root).
+BUILD   ?= build
+BLENDER ?= blender
+JOBS    ?= $(shell nproc)
+BLENDER_RUN = $(BLENDER) -b --factory-startup --python-exit-code 1
+
+.PHONY: all deps configure build install test demo bench fixtures package clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+configure: deps
+	@test -f $(BUILD)/CMakeCache.txt || cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DBLENDER_EXECUTABLE=$(BLENDER)
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+install: build
+	@BLENDER=$(BLENDER) scripts/install-addon.sh $(BUILD)
+
+test: install
+	@cd $(BUILD) && ctest --output-on-failure -j1 --timeout 900
+
+demo: install
+	@$(BLENDER_RUN) --addons marionette --python scripts/demo.py -- --output $(BUILD)/demo
+
+bench: install
+	@mkdir -p $(BUILD)/bench
+	@$(BLENDER_RUN) --addons marionette --python bench/run.py -- --output $(BUILD)/bench/results.json
+
+fixtures: install
+	@$(BLENDER_RUN) --addons marionette --python scripts/make_fixtures.py -- blend_fixtures
+
+package: build
+	@rm -f $(BUILD)/marionette.zip
+	@cd $(BUILD)/stage/addons && find marionette -name __pycache__ -prune -o -type f -print | zip -q ../../marionette.zip -@
+	@echo "marionette: $(BUILD)/marionette.zip (Preferences > Add-ons > Install)"
+
+clean:
+	rm -rf $(BUILD)

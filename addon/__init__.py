@@ -1,0 +1,41 @@
+# Marionette: mesh deformers and limb rigging for Blender, on a native C++ core.
+bl_info = {
+    "name": "Marionette",
+    "author": "Marionette developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Sidebar > Marionette",
+    "description": "FFD lattices, spline cages, skinning, blendshapes and IK on a native core",
+    "category": "Animation",
+}
+
+import importlib
+
+from . import native_check
+
+# Submodules in registration order; each owns register()/unregister() and a `classes` tuple.
+_submodule_names = ("ui",)
+_registered = []
+
+
+def _submodules():
+    return [importlib.import_module("." + name, __name__) for name in _submodule_names]
+
+
+def register():
+    # Check the compiled module before touching Blender's registry: a failure
+    # here raises with what to run, and leaves nothing half-registered.
+    native_check.load()
+    modules = _submodules()
+    try:
+        for module in modules:
+            module.register()
+            _registered.append(module)
+    except Exception:
+        unregister()
+        raise
+
+
+def unregister():
+    while _registered:
+        _registered.pop().unregister()

@@ -1,0 +1,28 @@
+"""The Marionette tab in the 3D Viewport's sidebar."""
+import bpy
+
+
+class MARIONETTE_PT_main(bpy.types.Panel):
+    bl_label = "Marionette"
+    bl_idname = "MARIONETTE_PT_main"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Marionette"
+
+    def draw(self, context):
+        from . import native
+        layout = self.layout
+        layout.label(text="Native core %s" % native.__version__, icon='CHECKMARK')
+
+
+classes = (MARIONETTE_PT_main,)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

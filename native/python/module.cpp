@@ -1,0 +1,28 @@
+// marionette.native: the pybind11 face of the native library. It stays thin:
+// each capability binds itself in its own bind_*.cpp file.
+#include <pybind11/pybind11.h>
+
+#include "marionette/error.h"
+#include "marionette/version.h"
+
+namespace py = pybind11;
+
+void bind_rotations(py::module_& m);
+void bind_curves(py::module_& m);
+void bind_interpolation(py::module_& m);
+void bind_surfaces(py::module_& m);
+void bind_ffd(py::module_& m);
+
+PYBIND11_MODULE(native, m) {
+  m.doc() = "Marionette's native kernels: animation math, deformers and IK solvers.";
+  m.attr("__version__") = marionette::version();
+  // Lets the add-on confirm, at enable time, that this build matches Blender's Python.
+  m.attr("__python_version__") = py::make_tuple(PY_MAJOR_VERSION, PY_MINOR_VERSION);
+  py::register_exception<marionette::invalid_input>(m, "InvalidInput", PyExc_ValueError);
+
+  bind_rotations(m);
+  bind_curves(m);
+  bind_interpolation(m);
+  bind_surfaces(m);
+  bind_ffd(m);
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Marionette builds, tests and runs with.
+# Quiet when everything is present. As root it installs what is missing;
+# otherwise it prints the apt-get line to run and fails.
+set -euo pipefail
+
+packages=(
+  build-essential cmake make zip
+  blender python3-dev python3-numpy python3-pytest python3-scipy
+  libeigen3-dev pybind11-dev libosd-dev
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+  [ "$status" = "installed" ] || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+line="apt-get install -y --no-install-recommends ${missing[*]}"
+if [ "$(id -u)" -ne 0 ]; then
+  echo "marionette: missing Debian packages: ${missing[*]}" >&2
+  echo "marionette: run as root:  apt-get update && $line" >&2
+  exit 1
+fi
+echo "marionette: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

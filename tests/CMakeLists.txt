@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Native suites: one test file per header, mirrored under tests/native/.
+file(GLOB_RECURSE MARIONETTE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*.cpp)
+add_executable(marionette_tests ${MARIONETTE_TEST_SOURCES})
+target_link_libraries(marionette_tests PRIVATE marionette GTest::gtest GTest::gtest_main)
+gtest_discover_tests(marionette_tests TEST_PREFIX "native." DISCOVERY_TIMEOUT 60)
+
+# Blender suites: pytest inside `blender -b`, one CTest entry per folder under tests/blender/.
+file(GLOB MARIONETTE_BLENDER_SUITES LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/blender/*)
+foreach(suite_dir ${MARIONETTE_BLENDER_SUITES})
+  if(IS_DIRECTORY ${suite_dir} AND NOT suite_dir MATCHES "__pycache__")
+    get_filename_component(suite ${suite_dir} NAME)
+    add_test(NAME blender.${suite}
+      COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+              --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_pytest.py -- ${suite_dir})
+    set_tests_properties(blender.${suite} PROPERTIES
+      ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_BINARY_DIR}/stage;MARIONETTE_SOURCE=${PROJECT_SOURCE_DIR};MARIONETTE_BUILD=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 900)
+  endif()
+endforeach()
