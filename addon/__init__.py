@@ -14,7 +14,8 @@ import importlib
 from . import native_check
 
 # Submodules in registration order; each owns register()/unregister() and a `classes` tuple.
-_submodule_names = ("ui",)
+_submodule_names = ("stack.properties", "stack.operators", "ffd.operators", "stack.handlers",
+                    "ui", "stack.ui")
 _registered = []
 
 

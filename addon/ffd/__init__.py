@@ -1,0 +1,1 @@
+"""FFD lattices: the Sederberg-Parry free-form deformation as a stack deformer."""

@@ -1,0 +1,1 @@
+"""The non-destructive deformer stack every Marionette deformer kind plugs into."""

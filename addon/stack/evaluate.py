@@ -1,0 +1,147 @@
+"""Evaluating one object's deformer stack and handing the result to Blender.
+
+The stack runs top to bottom: each enabled deformer reads the previous
+result, and its output is blended back by strength x vertex-group weight.
+The result goes out through output.py. Nothing is written to the rest mesh.
+"""
+import numpy as np
+
+from . import kinds, output
+from .inputs import MeshInputs, ShapeKeyError
+
+_inputs = {}      # object name -> MeshInputs
+_signatures = {}  # object name -> signature of its last evaluation
+_results = {}     # object name -> last evaluated positions (#V by 3 float32)
+stats = {"evaluations": 0}
+_depsgraph = [None]  # the depsgraph a handler is running for, if any
+
+
+def depsgraph():
+    """The depsgraph to read evaluated control objects from."""
+    import bpy
+    return _depsgraph[0] or bpy.context.evaluated_depsgraph_get()
+
+
+def inputs_of(obj):
+    cache = _inputs.get(obj.name)
+    if cache is None:
+        cache = _inputs[obj.name] = MeshInputs()
+    return cache
+
+
+def forget(obj=None):
+    """Drop caches (of one object, or all): after undo, reload or an edit."""
+    names = [obj.name] if obj is not None else list(_inputs)
+    for name in names:
+        _inputs.pop(name, None)
+        _signatures.pop(name, None)
+        _results.pop(name, None)
+    for kind in kinds.load().values():
+        kind.forget(obj)
+
+
+def has_stack(obj):
+    return obj is not None and obj.type == 'MESH' and len(obj.marionette.deformers) > 0
+
+
+def signature(obj):
+    """Everything the result depends on, except the rest mesh (checked apart)."""
+    stack = obj.marionette
+    parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj)]
+    for d in stack.deformers:
+        kind = kinds.get(d.kind)
+        parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
+                      d.control.name if d.control else None,
+                      kind.signature(obj, d) if d.enabled and d.strength > 0 and kind.check(obj, d) is None else None))
+    return tuple(parts)
+
+
+def _set_error(deformer, message):
+    if deformer.error != message:
+        deformer.error = message
+
+
+def run(obj, positions, deformers):
+    """Deform `positions` (#V by 3 float32) through `deformers`; returns (result, applied).
+
+    Deformers that can't evaluate are skipped with their error recorded."""
+    cache = inputs_of(obj)
+    current = positions
+    applied = 0
+    for d in deformers:
+        if not d.enabled or d.strength <= 0.0:
+            continue
+        kind = kinds.get(d.kind)
+        problem = kind.check(obj, d)
+        weights = None
+        if problem is None:
+            try:
+                weights = cache.weights_of(obj, d.vertex_group, d.invert_vertex_group)
+            except KeyError as ex:
+                problem = "%s: %s" % (d.name, ex.args[0])
+        if problem is None:
+            out = np.empty_like(current)
+            try:
+                kind.deform(obj, d, current, out)
+            except ValueError as ex:
+                problem = "%s: %s" % (d.name, ex)
+        _set_error(d, problem or "")
+        if problem:
+            continue
+        factor = np.float32(d.strength)
+        if weights is None and factor == 1.0:
+            current = out
+        else:
+            w = factor if weights is None else factor * weights[:, None]
+            current = current + (out - current) * w
+        applied += 1
+    return current, applied
+
+
+def evaluate(obj, force=False):
+    """Bring obj's shown shape up to date. Returns True when it evaluated."""
+    if not has_stack(obj) or obj.mode == 'EDIT':
+        return False
+    sig = signature(obj)
+    if not force and _signatures.get(obj.name) == sig:
+        return False
+    _signatures[obj.name] = sig
+    stats["evaluations"] += 1
+    if obj.marionette.baked:
+        output.mute(obj)  # the Mesh Cache modifier plays the bake instead
+        return True
+    try:
+        positions = inputs_of(obj).positions(obj)
+    except ShapeKeyError as ex:
+        for d in obj.marionette.deformers:
+            _set_error(d, str(ex))
+        output.mute(obj)
+        return True
+    result, applied = run(obj, positions, obj.marionette.deformers)
+    _results[obj.name] = result
+    if applied:
+        output.write(obj, result - positions)
+    else:
+        output.mute(obj)
+    return True
+
+
+def result(obj):
+    """The last evaluated positions of obj (#V by 3 float32), evaluating if needed."""
+    evaluate(obj)
+    res = _results.get(obj.name)
+    if res is None or len(res) != len(obj.data.vertices):
+        res = inputs_of(obj).positions(obj)
+    return res
+
+
+def mesh_changed(obj, weights_may_differ):
+    """Called when obj's mesh was updated: re-read what changed."""
+    cache = inputs_of(obj)
+    if weights_may_differ and cache.weights:
+        cache.weights = {}
+        _signatures.pop(obj.name, None)
+    if cache.rest_changed(obj):
+        _signatures.pop(obj.name, None)
+        for kind in kinds.load().values():
+            kind.forget(obj)

@@ -1,0 +1,98 @@
+"""Keeping deformed meshes live: depsgraph, frame, load and undo handlers.
+
+Every handler is @persistent (it survives file loads) and shares one
+re-entrancy guard: our own writes tag the mesh, which triggers another
+depsgraph update; the guard and the per-object signature stop that loop,
+so nothing evaluates when nothing changed.
+"""
+import bpy
+from bpy.app.handlers import persistent
+
+from . import evaluate
+
+_busy = False
+_modes = {}        # object name -> mode at the last update, to see Edit Mode exits
+_own_writes = set()  # objects whose next mesh update is our own offset write
+
+
+def _stack_objects(scene):
+    return [o for o in scene.objects if evaluate.has_stack(o)]
+
+
+def _update(scene, depsgraph, force=False):
+    global _busy
+    if _busy:
+        return
+    _busy = True
+    evaluate._depsgraph[0] = depsgraph
+    try:
+        updated_meshes = set()
+        if depsgraph is not None:
+            for u in depsgraph.updates:
+                if isinstance(u.id, bpy.types.Mesh) and u.is_updated_geometry:
+                    updated_meshes.add(u.id.original.name)
+        for obj in _stack_objects(scene):
+            mode, last = obj.mode, _modes.get(obj.name)
+            _modes[obj.name] = mode
+            if mode == 'EDIT':
+                continue
+            if last == 'EDIT':
+                evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
+            elif obj.data.name in updated_meshes:
+                ours = obj.name in _own_writes
+                evaluate.mesh_changed(obj, weights_may_differ=not ours or mode == 'WEIGHT_PAINT')
+            _own_writes.discard(obj.name)
+            if evaluate.evaluate(obj, force=force):
+                _own_writes.add(obj.name)
+    finally:
+        evaluate._depsgraph[0] = None
+        _busy = False
+
+
+def request(obj):
+    """Re-evaluate obj now (a setting changed); safe from property callbacks."""
+    if obj is None or _busy or not evaluate.has_stack(obj):
+        return
+    scene = bpy.context.scene
+    if scene is not None and obj.name in scene.objects:
+        _update(scene, None)
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph):
+    _update(scene, depsgraph)
+
+
+@persistent
+def on_frame_change(scene, depsgraph=None):
+    _update(scene, depsgraph)
+
+
+@persistent
+def on_load(*_args):
+    evaluate.forget()
+    _modes.clear()
+    _own_writes.clear()
+    for scene in bpy.data.scenes:
+        _update(scene, None, force=True)
+
+
+_handlers = (
+    (bpy.app.handlers.depsgraph_update_post, on_depsgraph_update),
+    (bpy.app.handlers.frame_change_post, on_frame_change),
+    (bpy.app.handlers.load_post, on_load),
+    (bpy.app.handlers.undo_post, on_load),
+    (bpy.app.handlers.redo_post, on_load),
+)
+
+
+def register():
+    for handler_list, fn in _handlers:
+        if fn not in handler_list:
+            handler_list.append(fn)
+
+
+def unregister():
+    for handler_list, fn in _handlers:
+        if fn in handler_list:
+            handler_list.remove(fn)

@@ -1,0 +1,115 @@
+"""What the deformers read: the rest mesh with the user's shape keys mixed in,
+and vertex-group weights. Both are cached per mesh and re-read only when the
+mesh itself changed, never on a plain control or frame change."""
+import numpy as np
+
+
+class ShapeKeyError(ValueError):
+    pass
+
+
+def rest_positions(mesh):
+    """#V by 3 float32 vertex positions (the fast float32 foreach_get path)."""
+    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def key_positions(block):
+    co = np.empty(len(block.data) * 3, dtype=np.float32)
+    block.data.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def group_weights(obj, name, count):
+    """Per-vertex weights (float32, #V) of vertex group `name`; None if it doesn't exist."""
+    group = obj.vertex_groups.get(name)
+    if group is None:
+        return None
+    weights = np.zeros(count, dtype=np.float32)
+    index = group.index
+    # Blender 3.4 has no bulk access to vertex-group weights; this runs only
+    # when the mesh or its weights changed, never per frame.
+    for v in obj.data.vertices:
+        for g in v.groups:
+            if g.group == index:
+                weights[v.index] = g.weight
+                break
+    return weights
+
+
+class MeshInputs:
+    """Cached rest positions, shape-key data and weights of one mesh object."""
+
+    def __init__(self):
+        self.forget()
+
+    def forget(self):
+        self.rest = None
+        self.keys = None  # {key name: #V by 3 positions}
+        self.weights = {}
+
+    def rest_of(self, obj):
+        if self.rest is None or len(self.rest) != len(obj.data.vertices):
+            self.rest = rest_positions(obj.data)
+        return self.rest
+
+    def rest_changed(self, obj):
+        """True (and the cache refreshed) when the mesh's rest positions changed."""
+        if self.rest is None:
+            return True
+        current = rest_positions(obj.data)
+        if current.shape == self.rest.shape and np.array_equal(current, self.rest):
+            return False
+        self.forget()
+        self.rest = current
+        return True
+
+    def weights_of(self, obj, name, invert):
+        """Weights of a vertex group as a deformer uses them, or None for "all ones"."""
+        if not name:
+            return None
+        if name not in self.weights:
+            self.weights[name] = group_weights(obj, name, len(obj.data.vertices))
+        w = self.weights[name]
+        if w is None:
+            raise KeyError("vertex group %r does not exist on %s" % (name, obj.name))
+        return 1.0 - w if invert else w
+
+    def key_signature(self, obj):
+        key = obj.data.shape_keys
+        if key is None:
+            return None
+        return (key.use_relative, obj.show_only_shape_key, obj.active_shape_key_index,
+                tuple((b.name, b.value, b.mute, b.vertex_group, b.relative_key.name) for b in key.key_blocks))
+
+    def positions(self, obj):
+        """The deformers' input: rest positions with the shape keys mixed, as Blender mixes them."""
+        key = obj.data.shape_keys
+        if key is None or len(key.key_blocks) == 0:
+            return self.rest_of(obj)
+        if not key.use_relative:
+            raise ShapeKeyError("absolute shape keys are not supported; use relative shape keys")
+        if self.keys is None:
+            self.keys = {b.name: key_positions(b) for b in key.key_blocks}
+        blocks = key.key_blocks
+        reference = key.reference_key
+        if obj.show_only_shape_key:
+            active = obj.active_shape_key or reference
+            return self.keys[active.name] if not active.mute else self.keys[reference.name]
+        mixed = None
+        for block in blocks:
+            if block == reference or block.mute or block.value == 0.0:
+                continue
+            delta = self.keys[block.name] - self.keys[block.relative_key.name]
+            factor = np.float32(block.value)
+            w = None
+            if block.vertex_group in obj.vertex_groups:  # Blender ignores a missing group
+                w = self.weights_of(obj, block.vertex_group, False)
+            if w is not None:
+                delta = delta * (factor * w)[:, None]
+            else:
+                delta = delta * factor
+            mixed = delta if mixed is None else mixed + delta
+        base = self.keys[reference.name]
+        return base if mixed is None else base + mixed

@@ -1,0 +1,74 @@
+"""The registry of deformer kinds that plug into the stack.
+
+A kind is one class per capability (FFD, spline cage, skinning, blendshape).
+The stack knows nothing about any of them beyond this interface:
+
+    id, label, icon        enum identifier and UI text
+    add_operator           bl_idname of the operator that adds one (for the Add menu)
+    control_types          Blender object types its control object may have
+    settings_attr          name of its settings PointerProperty on a deformer
+    Settings               its bpy.types.PropertyGroup (registered before the stack)
+    check(obj, d)          an error message when it cannot evaluate, else None
+    signature(obj, d)      a hashable that changes whenever its result would
+    deform(obj, d, P, out) write deformed positions of P (#V by 3 float32) into out
+    draw(layout, d)        its settings in the stack panel
+    forget(obj)            drop any cache held for obj (undo, reload, rebind)
+"""
+import importlib
+
+# Kind modules in the order they appear in the "Add Deformer" menu.
+_KIND_MODULES = ("..ffd.kind",)
+
+_kinds = {}
+
+
+def load():
+    """Import every kind module once; returns {id: kind}."""
+    if not _kinds:
+        for name in _KIND_MODULES:
+            kind = importlib.import_module(name, __package__).KIND
+            _kinds[kind.id] = kind
+    return _kinds
+
+
+def get(kind_id):
+    return load()[kind_id]
+
+
+def enum_items():
+    return [(k.id, k.label, k.label + " deformer", k.icon, i) for i, k in enumerate(load().values())]
+
+
+class DeformerKind:
+    """Defaults shared by the kinds; subclasses override what they need."""
+    id = ""
+    label = ""
+    icon = 'MODIFIER'
+    add_operator = ""
+    control_types = ()
+    settings_attr = ""
+    Settings = None
+
+    def settings(self, deformer):
+        return getattr(deformer, self.settings_attr)
+
+    def check(self, obj, deformer):
+        control = deformer.control
+        if control is None:
+            return "%s: its control object was deleted or never set" % deformer.name
+        if self.control_types and control.type not in self.control_types:
+            return "%s: control object %s is a %s, not a %s" % (
+                deformer.name, control.name, control.type.lower(), " or ".join(t.lower() for t in self.control_types))
+        return None
+
+    def signature(self, obj, deformer):
+        return ()
+
+    def deform(self, obj, deformer, positions, out):
+        raise NotImplementedError
+
+    def draw(self, layout, deformer):
+        pass
+
+    def forget(self, obj):
+        pass

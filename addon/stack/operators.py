@@ -1,0 +1,233 @@
+"""Stack operators: remove, move, apply, bake and unbake deformers."""
+import os
+
+import bpy
+import numpy as np
+from bpy.props import EnumProperty, IntProperty, StringProperty
+
+from . import evaluate, handlers, output, pointcache, stack_ops
+from .inputs import key_positions
+
+CACHE_MODIFIER = "Marionette Cache"
+
+
+def _active_stack_object(context):
+    obj = context.active_object
+    return obj if evaluate.has_stack(obj) else None
+
+
+def _resolve_index(self, obj):
+    """The deformer index the operator targets (-1 = the active one), or None after a report."""
+    stack = obj.marionette
+    index = stack.active_index if self.index < 0 else self.index
+    if not 0 <= index < len(stack.deformers):
+        self.report({'ERROR'}, "%s has no deformer at index %d (it has %d)" % (obj.name, index, len(stack.deformers)))
+        return None
+    return index
+
+
+class _StackOperator:
+    bl_options = {'REGISTER', 'UNDO'}
+    index: IntProperty(name="Index", default=-1, description="Deformer index; -1 is the active deformer")
+
+    @classmethod
+    def poll(cls, context):
+        return _active_stack_object(context) is not None
+
+
+class MARIONETTE_OT_deformer_remove(_StackOperator, bpy.types.Operator):
+    """Remove a deformer from the stack (the rest mesh is untouched)"""
+    bl_idname = "marionette.deformer_remove"
+    bl_label = "Remove Deformer"
+
+    def execute(self, context):
+        obj = context.active_object
+        index = _resolve_index(self, obj)
+        if index is None:
+            return {'CANCELLED'}
+        stack_ops.remove_deformer(obj, index)
+        handlers.request(obj)
+        return {'FINISHED'}
+
+
+class MARIONETTE_OT_deformer_move(_StackOperator, bpy.types.Operator):
+    """Move a deformer up or down the stack"""
+    bl_idname = "marionette.deformer_move"
+    bl_label = "Move Deformer"
+    direction: EnumProperty(items=[('UP', "Up", ""), ('DOWN', "Down", "")], name="Direction")
+
+    def execute(self, context):
+        obj = context.active_object
+        index = _resolve_index(self, obj)
+        if index is None:
+            return {'CANCELLED'}
+        stack = obj.marionette
+        target = index - 1 if self.direction == 'UP' else index + 1
+        if not 0 <= target < len(stack.deformers):
+            return {'CANCELLED'}
+        stack.deformers.move(index, target)
+        stack.active_index = target
+        handlers.request(obj)
+        return {'FINISHED'}
+
+
+class MARIONETTE_OT_deformer_apply(_StackOperator, bpy.types.Operator):
+    """Make this deformer's result the new rest shape and remove it, like applying a modifier"""
+    bl_idname = "marionette.deformer_apply"
+    bl_label = "Apply Deformer"
+
+    def execute(self, context):
+        obj = context.active_object
+        if obj.mode == 'EDIT':
+            self.report({'ERROR'}, "Leave Edit Mode to apply a deformer")
+            return {'CANCELLED'}
+        index = _resolve_index(self, obj)
+        if index is None:
+            return {'CANCELLED'}
+        d = obj.marionette.deformers[index]
+        cache = evaluate.inputs_of(obj)
+        key = obj.data.shape_keys
+        # Deform every shape (the rest, or each shape key's absolute positions)
+        # before writing any, so a failure leaves the mesh as it was.
+        shapes = ([(b, key_positions(b)) for b in key.key_blocks] if key
+                  else [(None, cache.rest_of(obj))])
+        results = []
+        for block, positions in shapes:
+            deformed, applied = evaluate.run(obj, positions, [d])
+            if not applied:
+                self.report({'ERROR'}, "Cannot apply %s: %s" % (d.name, d.error or "it is disabled or at zero strength"))
+                return {'CANCELLED'}
+            results.append((block, deformed))
+        for block, deformed in results:
+            flat = np.ascontiguousarray(deformed, dtype=np.float32).reshape(-1)
+            (block.data if block else obj.data.vertices).foreach_set("co", flat)
+        if key:  # the basis key and the vertex positions agree, as after an edit
+            obj.data.vertices.foreach_set("co", np.ascontiguousarray(results[0][1], np.float32).reshape(-1))
+        obj.data.update()
+        if index != 0:
+            self.report({'WARNING'}, "Applied deformer was not first, result may not be as expected")
+        name = d.name
+        stack_ops.remove_deformer(obj, index)
+        evaluate.forget(obj)
+        handlers.request(obj)
+        self.report({'INFO'}, "Applied %s" % name)
+        return {'FINISHED'}
+
+
+def _default_cache_path(obj):
+    if not bpy.data.filepath:
+        return None
+    return "//marionette_cache/%s.pc2" % bpy.path.clean_name(obj.name)
+
+
+def bake(obj, scene, frame_start, frame_end, filepath, progress=None):
+    """Write obj's evaluated positions for frames [start, end] to a PC2 file and
+    make Blender's Mesh Cache modifier play it. Returns the absolute path."""
+    path = bpy.path.abspath(filepath)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    old = obj.modifiers.get(CACHE_MODIFIER)
+    if old is not None:
+        obj.modifiers.remove(old)
+    obj.marionette.baked = False
+    frame = scene.frame_current
+    count = frame_end - frame_start + 1
+    try:
+        with pointcache.PC2Writer(path, len(obj.data.vertices), float(frame_start)) as writer:
+            for i, f in enumerate(range(frame_start, frame_end + 1)):
+                scene.frame_set(f)
+                writer.write(evaluate.result(obj))
+                print("marionette: bake %s frame %d (%d/%d)" % (obj.name, f, i + 1, count), flush=True)
+                if progress:
+                    progress(i + 1)
+    finally:
+        scene.frame_set(frame)
+    mod = obj.modifiers.new(CACHE_MODIFIER, 'MESH_CACHE')
+    mod.cache_format = 'PC2'
+    mod.filepath = filepath
+    mod.deform_mode = 'OVERWRITE'
+    mod.time_mode = 'FRAME'
+    mod.play_mode = 'SCENE'
+    mod.frame_start = frame_start
+    # Sit where the live output sat, ahead of the user's own modifiers.
+    live = output.modifier(obj, create=False)
+    slot = obj.modifiers.find(live.name) if live else 0
+    while obj.modifiers.find(mod.name) > slot:
+        with bpy.context.temp_override(object=obj):
+            bpy.ops.object.modifier_move_up(modifier=mod.name)
+    obj.marionette.baked = True
+    evaluate.evaluate(obj, force=True)
+    return path
+
+
+class MARIONETTE_OT_deformer_bake(bpy.types.Operator):
+    """Bake the deformed mesh over a frame range to a PC2 point cache played by Blender's Mesh Cache modifier"""
+    bl_idname = "marionette.deformer_bake"
+    bl_label = "Bake to Mesh Cache"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    frame_start: IntProperty(name="Start", default=-1, description="First frame (-1: the scene's)")
+    frame_end: IntProperty(name="End", default=-1, description="Last frame (-1: the scene's)")
+    filepath: StringProperty(name="File", subtype='FILE_PATH', default="",
+                             description="PC2 file to write (empty: //marionette_cache/OBJECT.pc2)")
+
+    @classmethod
+    def poll(cls, context):
+        return _active_stack_object(context) is not None
+
+    def execute(self, context):
+        obj, scene = context.active_object, context.scene
+        start = scene.frame_start if self.frame_start < 0 else self.frame_start
+        end = scene.frame_end if self.frame_end < 0 else self.frame_end
+        if end < start:
+            self.report({'ERROR'}, "Frame range %d-%d is empty" % (start, end))
+            return {'CANCELLED'}
+        filepath = self.filepath or _default_cache_path(obj)
+        if not filepath:
+            self.report({'ERROR'}, "Save the .blend file first, or give a filepath for the cache")
+            return {'CANCELLED'}
+        wm = context.window_manager
+        wm.progress_begin(0, end - start + 1)
+        try:
+            path = bake(obj, scene, start, end, filepath, progress=wm.progress_update)
+        except OSError as ex:
+            self.report({'ERROR'}, "Cannot write the cache: %s" % ex)
+            return {'CANCELLED'}
+        finally:
+            wm.progress_end()
+        self.report({'INFO'}, "Baked %s frames %d-%d to %s" % (obj.name, start, end, path))
+        return {'FINISHED'}
+
+
+class MARIONETTE_OT_deformer_unbake(bpy.types.Operator):
+    """Remove the baked Mesh Cache and resume the live deformer stack"""
+    bl_idname = "marionette.deformer_unbake"
+    bl_label = "Free Bake"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        obj = _active_stack_object(context)
+        return obj is not None and obj.marionette.baked
+
+    def execute(self, context):
+        obj = context.active_object
+        mod = obj.modifiers.get(CACHE_MODIFIER)
+        if mod is not None:
+            obj.modifiers.remove(mod)
+        obj.marionette.baked = False
+        evaluate.evaluate(obj, force=True)
+        return {'FINISHED'}
+
+
+classes = (MARIONETTE_OT_deformer_remove, MARIONETTE_OT_deformer_move, MARIONETTE_OT_deformer_apply,
+           MARIONETTE_OT_deformer_bake, MARIONETTE_OT_deformer_unbake)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,64 @@
+"""What a mesh carries: obj.marionette.deformers, an ordered deformer stack."""
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       IntProperty, PointerProperty, StringProperty)
+
+from . import kinds
+
+
+def _tag(self, context):
+    # Any setting change re-evaluates its object on the next depsgraph update.
+    from . import handlers
+    handlers.request(self.id_data)
+
+
+def _control_poll(self, obj):
+    kind = kinds.get(self.kind)
+    return not kind.control_types or obj.type in kind.control_types
+
+
+class MarionetteDeformer(bpy.types.PropertyGroup):
+    # Settings of every kind are added in register() as PointerProperties.
+    __annotations__ = {
+        "name": StringProperty(name="Name", default="Deformer", update=_tag),
+        "kind": EnumProperty(name="Kind", items=kinds.enum_items(), update=_tag),
+        "enabled": BoolProperty(name="Enabled", default=True, update=_tag,
+                                description="Evaluate this deformer (viewport and render)"),
+        "strength": FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype='FACTOR',
+                                  update=_tag, description="Blend between input (0) and deformed (1)"),
+        "vertex_group": StringProperty(name="Vertex Group", update=_tag,
+                                       description="Only vertices in this group are deformed, by their weight"),
+        "invert_vertex_group": BoolProperty(name="Invert", update=_tag,
+                                            description="Use one minus the vertex group weight"),
+        "control": PointerProperty(name="Control", type=bpy.types.Object, poll=_control_poll,
+                                   update=_tag, description="Object that drives this deformer"),
+        "show_expanded": BoolProperty(name="Expanded", default=True),
+        "error": StringProperty(name="Error", description="Why the last evaluation skipped this deformer"),
+    }
+
+
+class MarionetteObject(bpy.types.PropertyGroup):
+    deformers: CollectionProperty(type=MarionetteDeformer)
+    active_index: IntProperty(name="Active Deformer", default=0)
+    baked: BoolProperty(name="Baked", default=False, update=_tag,
+                        description="Playing a baked point cache: the live stack is paused")
+
+
+classes = (MarionetteDeformer, MarionetteObject)
+
+
+def register():
+    for kind in kinds.load().values():
+        bpy.utils.register_class(kind.Settings)
+        MarionetteDeformer.__annotations__[kind.settings_attr] = PointerProperty(type=kind.Settings)
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.Object.marionette = PointerProperty(type=MarionetteObject)
+
+
+def unregister():
+    del bpy.types.Object.marionette
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)
+    for kind in kinds.load().values():
+        bpy.utils.unregister_class(kind.Settings)

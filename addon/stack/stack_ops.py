@@ -1,0 +1,33 @@
+"""Stack edits shared by every kind's add operator and the stack operators."""
+from . import evaluate, output
+
+
+def unique_name(obj, base):
+    names = {d.name for d in obj.marionette.deformers}
+    if base not in names:
+        return base
+    i = 1
+    while "%s.%03d" % (base, i) in names:
+        i += 1
+    return "%s.%03d" % (base, i)
+
+
+def add_deformer(obj, kind, name, control=None):
+    """Append a deformer of `kind` to obj's stack and make it active."""
+    stack = obj.marionette
+    d = stack.deformers.add()
+    d.kind = kind
+    d.name = unique_name(obj, name)
+    d.control = control
+    stack.active_index = len(stack.deformers) - 1
+    output.modifier(obj)  # the output path exists from the first deformer on
+    return d
+
+
+def remove_deformer(obj, index):
+    stack = obj.marionette
+    stack.deformers.remove(index)
+    stack.active_index = min(stack.active_index, max(len(stack.deformers) - 1, 0))
+    if len(stack.deformers) == 0:
+        output.remove(obj)
+        evaluate.forget(obj)
