@@ -35,18 +35,22 @@ inline void deform_step(const Lattice<A>& L, const T* v, Eigen::Index vs, T* o, 
   // Where to evaluate (c, in normalised box coordinates) and how much of the
   // displacement to apply (w), per lane.
   const Vec zero = {}, one = zero + 1;
-  constexpr A tol = 16 * std::numeric_limits<A>::epsilon();
+  // "Inside" tolerates the rounding error of x itself (input rounding included),
+  // so vertices placed on a face of the box count as inside.
+  constexpr A tol = 8 * std::numeric_limits<T>::epsilon();
+  const auto abs = [&](const Vec& y) { return y < zero ? -y : y; };
   Vec c[3][NV], w[NV];
   bool any = false;
   for (int q = 0; q < NV; ++q) {
     Vec dist2 = zero, inside = one;
     for (int a = 0; a < 3; ++a) {
       const auto& m = L.to_box[a];
-      const Vec x = m[0] * p[0][q] + m[1] * p[1][q] + m[2] * p[2][q] + m[3];
+      const Vec t0 = m[0] * p[0][q], t1 = m[1] * p[1][q], t2 = m[2] * p[2][q];
+      const Vec x = t0 + t1 + t2 + m[3];
       Vec ca = x < zero ? zero : x;
       ca = ca > one ? one : ca;
       const Vec e = x - ca;
-      inside = ((e <= tol) & (e >= -tol)) ? inside : zero;
+      inside = abs(e) <= tol * (abs(t0) + abs(t1) + abs(t2) + std::abs(m[3])) ? inside : zero;
       dist2 += (e * L.extent[a]) * (e * L.extent[a]);
       c[a][q] = L.outside == FfdOutside::extrapolated ? x : ca;
     }

@@ -16,8 +16,9 @@
 // (P == G) is the identity exactly. The rest control points are thus implied by
 // grid_min/grid_max (Blender's `point.co` is such a regular grid).
 //
-// Vertices are inside when x is in [0, 1]^3 (up to 16 machine epsilons, so
-// points on the faces count despite rounding). Let dist be the Euclidean
+// Vertices are inside when x is in [0, 1]^3, up to the rounding error of x
+// (8 epsilons of the input type times the magnitude of the terms summed to get
+// x), so vertices placed on a face of the box count as inside. Let dist be the Euclidean
 // distance, in lattice-local units, from q to the box [grid_min, grid_max]
 // (0 inside), and f = 1 when falloff == 0, else with t = min(dist / falloff, 1)
 // the smoothstep falloff f = (1 - t)^2 (1 + 2t) (1 at the box, 0 from falloff
