@@ -1,4 +1,132 @@
-// Bindings for ffd (filled in by its capability).
-#include "arrays.h"
+// Bindings for ffd: marionette.native.ffd, the lattice (free-form) deformation kernel.
+#include <Python.h>
 
-void bind_ffd(pybind11::module_& m) { (void)m; }
+#include <string>
+
+#include "arrays.h"
+#include "marionette/deform/ffd.h"
+
+namespace py = pybind11;
+using marionette::FfdOutside;
+using marionette::FfdRows;
+using marionette::invalid_input;
+
+namespace {
+
+FfdOutside parse_outside(const std::string& name) {
+  if (name == "UNAFFECTED") return FfdOutside::unaffected;
+  if (name == "CLAMPED") return FfdOutside::clamped;
+  if (name == "EXTRAPOLATED") return FfdOutside::extrapolated;
+  throw invalid_input("outside: expected 'UNAFFECTED', 'CLAMPED' or 'EXTRAPOLATED', got '" + name + "'");
+}
+
+Eigen::Array3i parse_points(const py::handle& obj) {
+  const char* what = "points: expected 3 integers (points_u, points_v, points_w)";
+  if (!py::isinstance<py::sequence>(obj) && !py::isinstance<py::array>(obj)) throw invalid_input(what);
+  const auto seq = py::reinterpret_borrow<py::sequence>(obj);
+  if (py::len(seq) != 3) throw invalid_input(what);
+  Eigen::Array3i points;
+  for (int a = 0; a < 3; ++a) {
+    const py::object item = seq[a];
+    if (PyBool_Check(item.ptr()) || !PyIndex_Check(item.ptr())) throw invalid_input(what);
+    const long long v = py::cast<long long>(py::reinterpret_steal<py::object>(PyNumber_Index(item.ptr())));
+    if (v < 2 || v > 64) throw invalid_input("ffd: points per axis must be in 2..64, got " + std::to_string(v));
+    points[a] = static_cast<int>(v);
+  }
+  return points;
+}
+
+Eigen::Vector3d corner(const py::handle& obj, const char* name) {
+  const auto b = marionette::bind::batch<double>(obj, {3}, name);
+  if (!b.single) throw invalid_input(std::string(name) + ": expected shape (3,)");
+  return Eigen::Vector3d(b.rows(0, 0), b.rows(0, 1), b.rows(0, 2));
+}
+
+// The caller's `out`: same dtype and shape as rest, C-contiguous, writeable, and
+// either rest's own buffer (in place) or not overlapping it.
+template <typename T>
+py::array_t<T> given_output(const py::handle& out, const marionette::bind::Batch<T>& rest) {
+  if (!py::isinstance<py::array>(out)) throw invalid_input("out: expected a numpy array or None");
+  auto arr = py::reinterpret_borrow<py::array>(out);
+  if (!arr.dtype().is(py::dtype::of<T>()))
+    throw invalid_input(std::string("out: expected dtype ") + (sizeof(T) == 4 ? "float32" : "float64") +
+                        " like rest, got " + std::string(py::str(arr.dtype())));
+  if (!(arr.flags() & py::array::c_style)) throw invalid_input("out: must be C-contiguous");
+  if (!arr.writeable()) throw invalid_input("out: must be writeable");
+  const auto n = rest.size();
+  const bool shape_ok = rest.single ? (arr.ndim() == 1 && arr.shape(0) == 3)
+                                    : (arr.ndim() == 2 && arr.shape(0) == n && arr.shape(1) == 3);
+  if (!shape_ok)
+    throw invalid_input("out: expected shape " + marionette::bind::shape_string(rest.array) + ", got " +
+                        marionette::bind::shape_string(arr));
+  const T* o = static_cast<const T*>(arr.data());
+  const T* r = rest.array.data();
+  if (o != r && o < r + 3 * n && r < o + 3 * n)
+    throw invalid_input("out: overlaps rest without being the same array");
+  return py::reinterpret_borrow<py::array_t<T>>(out);
+}
+
+template <typename T>
+py::object ffd(const py::handle& rest, const py::handle& matrix, const py::handle& points,
+               const py::handle& control, const py::handle& grid_min, const py::handle& grid_max,
+               const std::string& outside, double falloff, const py::handle& out) {
+  namespace bind = marionette::bind;
+  const auto V = bind::batch<T>(rest, {3}, "rest");
+  const auto M = bind::batch<double>(matrix, {4, 4}, "matrix");
+  if (!M.single) throw invalid_input("matrix: expected shape (4, 4)");
+  const auto P = bind::batch<double>(control, {3}, "control");
+  const Eigen::Array3i pts = parse_points(points);
+  const Eigen::Vector3d lo = corner(grid_min, "grid_min"), hi = corner(grid_max, "grid_max");
+  const FfdOutside mode = parse_outside(outside);
+  py::array_t<T> result = out.is_none() ? bind::output<T>(V.size(), {3}, V.single) : given_output<T>(out, V);
+
+  const Eigen::Index n = V.size();
+  const Eigen::Map<const FfdRows<T>> Vm(V.array.data(), n, 3);
+  const Eigen::Map<const FfdRows<double>> Pm(P.array.data(), P.size(), 3);
+  const Eigen::Matrix4d Mm = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(M.array.data());
+  Eigen::Map<FfdRows<T>> Om(result.mutable_data(), n, 3);
+  {
+    py::gil_scoped_release release;
+    marionette::ffd<T>(Vm, Mm, pts, Pm, lo, hi, mode, falloff, Om);
+  }
+  return std::move(result);
+}
+
+}  // namespace
+
+void bind_ffd(py::module_& m) {
+  m.def(
+      "ffd",
+      [](py::handle rest, py::handle matrix, py::handle points, py::handle control, py::handle grid_min,
+         py::handle grid_max, const std::string& outside, double falloff, py::handle out) {
+        return marionette::bind::dispatch(rest, "rest", [&](auto tag) {
+          using T = decltype(tag);
+          return ffd<T>(rest, matrix, points, control, grid_min, grid_max, outside, falloff, out);
+        });
+      },
+      py::arg("rest"), py::arg("matrix"), py::arg("points"), py::arg("control"), py::arg("grid_min"),
+      py::arg("grid_max"), py::arg("outside") = "UNAFFECTED", py::arg("falloff") = 0.0,
+      py::arg("out") = py::none(),
+      R"doc(Free-form deformation by a Bezier lattice (Sederberg-Parry), positional like
+Blender's Lattice modifier.
+
+rest      (V, 3) float32 or float64 rest positions in mesh object space (viewed
+          without copying when C-contiguous); a single (3,) position also works
+matrix    (4, 4) affine mesh -> lattice-local map,
+          lattice.matrix_world.inverted() @ mesh.matrix_world
+points    (points_u, points_v, points_w), each 2..64; the degrees are points - 1
+control   (P, 3) deformed control points (co_deform), lattice-local, u fastest:
+          index i + j*points_u + k*points_u*points_v, P = product of points
+grid_min  (3,) rest position of control point (0, 0, 0) (point.co of lattice.points[0])
+grid_max  (3,) rest position of the last control point; the rest grid is regular between
+outside   'UNAFFECTED' (vertices outside the box stay at rest), 'CLAMPED' (they take the
+          displacement of the closest box point; Blender's KEY_LINEAR behaviour) or
+          'EXTRAPOLATED' (the polynomial continued outside)
+falloff   >= 0, lattice-local distance from the box over which CLAMPED/EXTRAPOLATED
+          fade out smoothly (1 - smoothstep(dist / falloff)); 0 = no fade
+out       optional C-contiguous array of rest's dtype and shape to write into
+          (may be rest itself); returned
+
+Returns the (V, 3) deformed positions in mesh object space, rest's dtype. The kernel
+runs multithreaded with the GIL released. Raises InvalidInput on bad input.)doc");
+}
