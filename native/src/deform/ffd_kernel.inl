@@ -77,15 +77,11 @@ inline void deform_step(const Lattice<A>& L, const T* v, Eigen::Index vs, T* o, 
   Vec res[3][NV] = {};
   if (any) {
     const int nu = L.points[0], nv = L.points[1], nw = L.points[2];
-    alignas(64) Vec bu[kMaxPoints][NV], bv[kMaxPoints][NV], bw[kMaxPoints][NV];
+    alignas(64) Vec bu[NV][kMaxPoints], bv[NV][kMaxPoints], bw[NV][kMaxPoints];
     for (int q = 0; q < NV; ++q) {
-      Vec b[kMaxPoints];
-      bernstein_basis<Vec, A>(nu - 1, c[0][q], b);
-      for (int i = 0; i < nu; ++i) bu[i][q] = b[i];
-      bernstein_basis<Vec, A>(nv - 1, c[1][q], b);
-      for (int j = 0; j < nv; ++j) bv[j][q] = b[j];
-      bernstein_basis<Vec, A>(nw - 1, c[2][q], b);
-      for (int k = 0; k < nw; ++k) bw[k][q] = b[k];
+      bernstein_basis<Vec, A>(nu - 1, c[0][q], bu[q]);
+      bernstein_basis<Vec, A>(nv - 1, c[1][q], bv[q]);
+      bernstein_basis<Vec, A>(nw - 1, c[2][q], bw[q]);
     }
     // Contract the tensor product one axis at a time, u first (contiguous in disp):
     // su = sum_i D_ijk Bu_i, sv = sum_j su Bv_j, res = sum_k sv Bw_k.
@@ -97,13 +93,13 @@ inline void deform_step(const Lattice<A>& L, const T* v, Eigen::Index vs, T* o, 
         for (int i = 0; i < nu; ++i)
           for (int a = 0; a < 3; ++a) {
             const A di = d[3 * i + a];
-            for (int q = 0; q < NV; ++q) su[a][q] += di * bu[i][q];
+            for (int q = 0; q < NV; ++q) su[a][q] += di * bu[q][i];
           }
         for (int a = 0; a < 3; ++a)
-          for (int q = 0; q < NV; ++q) sv[a][q] += su[a][q] * bv[j][q];
+          for (int q = 0; q < NV; ++q) sv[a][q] += su[a][q] * bv[q][j];
       }
       for (int a = 0; a < 3; ++a)
-        for (int q = 0; q < NV; ++q) res[a][q] += sv[a][q] * bw[k][q];
+        for (int q = 0; q < NV; ++q) res[a][q] += sv[a][q] * bw[q][k];
     }
   }
   for (int a = 0; a < 3; ++a)
