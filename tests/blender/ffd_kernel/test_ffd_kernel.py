@@ -122,3 +122,56 @@ def test_out_buffer_in_place_like_the_hot_path(native, scene):
     assert np.array_equal(buf, fresh)
     with pytest.raises(native.InvalidInput):
         native.ffd(buf, out=np.empty(buf.shape, np.float64), **args)
+
+
+def trilinear(control, x):
+    """Degree-1 Bezier volume written out: sum over the 8 corners of
+    prod(x or 1 - x) * corner, valid inside and (extrapolated) outside the box."""
+    out = np.zeros((len(x), 3))
+    for k in (0, 1):
+        for j in (0, 1):
+            for i in (0, 1):
+                w = ((x[:, 0] if i else 1 - x[:, 0]) * (x[:, 1] if j else 1 - x[:, 1])
+                     * (x[:, 2] if k else 1 - x[:, 2]))
+                out += w[:, None] * control[i + 2 * j + 4 * k]
+    return out
+
+
+def test_extrapolated_and_falloff_reach_the_kernel(native, rng):
+    lo, hi = np.array([-0.5, -1.0, 0.0]), np.array([0.5, 1.0, 3.0])
+    grid = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
+                     for k in (0, 1) for j in (0, 1) for i in (0, 1)])
+    control = grid + rng.normal(scale=0.1, size=grid.shape)
+    x = rng.uniform(-0.5, 1.5, size=(500, 3))
+    rest = lo + x * (hi - lo)  # identity matrix: mesh space == lattice space
+    got = native.ffd(rest, np.eye(4), (2, 2, 2), control, lo, hi, outside='EXTRAPOLATED')
+    assert np.abs(got - trilinear(control, x)).max() < 1e-12
+    # With a falloff, vertices at least that far from the box stay exactly at rest.
+    dist = np.linalg.norm(rest - np.clip(rest, lo, hi), axis=1)
+    got = native.ffd(rest, np.eye(4), (2, 2, 2), control, lo, hi, outside='EXTRAPOLATED', falloff=0.4)
+    far = dist >= 0.4
+    assert far.sum() > 50 and np.array_equal(got[far], rest[far])
+    assert np.abs(got[dist == 0] - trilinear(control, x[dist == 0])).max() < 1e-12
+
+
+def test_rejects_bad_arguments(native):
+    lo, hi = np.full(3, -0.5), np.full(3, 0.5)
+    control = np.array([[i, j, k] for k in (0, 1) for j in (0, 1) for i in (0, 1)], float) - 0.5
+    rest = np.zeros((10, 3), np.float32)
+    ok = dict(rest=rest, matrix=np.eye(4), points=(2, 2, 2), control=control, grid_min=lo, grid_max=hi)
+    assert native.ffd(**ok).shape == (10, 3)
+    bad = [dict(points=(2, 2)), dict(points=(2.0, 2, 2)), dict(points=(1, 2, 2)), dict(points=(2, 2, 65)),
+           dict(control=control[:7]), dict(matrix=np.eye(3)), dict(matrix=np.zeros((4, 4))),
+           dict(grid_min=hi, grid_max=lo), dict(outside='OUTSIDE'), dict(falloff=-1.0),
+           dict(rest=np.zeros((10, 3), np.int32)), dict(rest=np.full((10, 3), np.nan, np.float32)),
+           dict(rest=np.zeros((10, 4), np.float32)), dict(out=np.empty((9, 3), np.float32)),
+           dict(out=np.empty((10, 3), np.float64)), dict(out=np.empty((3, 10), np.float32).T)]
+    for change in bad:
+        with pytest.raises(native.InvalidInput):
+            native.ffd(**dict(ok, **change))
+    # Overlapping but not identical buffers are refused; the identical one is fine.
+    buf = np.zeros(33, np.float32)
+    with pytest.raises(native.InvalidInput):
+        native.ffd(**dict(ok, rest=buf[:30].reshape(10, 3), out=buf[3:33].reshape(10, 3)))
+    same = buf[:30].reshape(10, 3)
+    assert native.ffd(**dict(ok, rest=same, out=same)) is same
