@@ -19,7 +19,7 @@ template <typename Derived>
 void require_points(const Eigen::MatrixBase<Derived>& points, Index min_rows, const char* what) {
   require(points.cols() >= 1, std::string(what) + ": points need at least one coordinate");
   require(points.rows() >= min_rows, std::string(what) + ": needs at least " + std::to_string(min_rows) +
-                                         " points, got " + std::to_string(points.rows()));
+                                         " point(s), got " + std::to_string(points.rows()));
   require(points.allFinite(), std::string(what) + ": points contain NaN or infinite values");
 }
 

@@ -8,19 +8,21 @@
 
 namespace marionette {
 
-// Binomial coefficient C(n, k), 0 <= k <= n <= bezier_max_degree, exact in double.
-inline double binomial(int n, int k) {
-  using Row = std::array<double, bezier_max_degree + 1>;
-  static const std::array<Row, bezier_max_degree + 1> table = [] {
-    std::array<Row, bezier_max_degree + 1> c{};
-    for (int i = 0; i <= bezier_max_degree; ++i) {
-      c[i][0] = c[i][i] = 1.0;
-      for (int j = 1; j < i; ++j) c[i][j] = c[i - 1][j - 1] + c[i - 1][j];  // Pascal: exact
-    }
-    return c;
-  }();
-  return table[n][k];
+namespace detail {
+using BinomialTable = std::array<std::array<double, bezier_max_degree + 1>, bezier_max_degree + 1>;
+constexpr BinomialTable binomial_table() {
+  BinomialTable c{};
+  for (int i = 0; i <= bezier_max_degree; ++i) {
+    c[i][0] = c[i][i] = 1.0;
+    for (int j = 1; j < i; ++j) c[i][j] = c[i - 1][j - 1] + c[i - 1][j];  // Pascal: exact in double
+  }
+  return c;
 }
+inline constexpr BinomialTable binomials = binomial_table();  // built at compile time
+}  // namespace detail
+
+// Binomial coefficient C(n, k), 0 <= k <= n <= bezier_max_degree, exact in double.
+inline double binomial(int n, int k) { return detail::binomials[n][k]; }
 
 // All degree+1 Bernstein polynomials of `degree` (0..bezier_max_degree) at u:
 // basis[i] = C(n, i) u^i (1 - u)^(n - i), i = 0..n; `basis` has room for n+1 values.
