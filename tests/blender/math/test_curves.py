@@ -234,7 +234,7 @@ def test_bspline_interpolate_reproduces_points_and_is_the_cubic_spline(native, r
         x = np.arange(P, dtype=float)
         if ends == "natural":
             c = native.bspline_interpolate(p)
-            cs = CubicSpline(x, p, bc_type="natural") if P > 2 else CubicSpline(x, p, bc_type=((2, np.zeros(d)), (2, np.zeros(d))))
+            cs = CubicSpline(x, p, bc_type="natural")
         else:
             d0, d1 = rng.uniform(-2, 2, d), rng.uniform(-2, 2, d)
             c = native.bspline_interpolate(p, ends="clamped", start_tangent=d0, end_tangent=d1)

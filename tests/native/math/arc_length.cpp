@@ -60,8 +60,7 @@ double simpson_length(const CurveRows<double>& p, double u, int panels = 20000) 
   CurveRows<double> d;
   bezier_derivative<double>(p, 1, d);
   const CurveVector<double> x = CurveVector<double>::LinSpaced(2 * panels + 1, 0, u);
-  CurveRows<double> v(x.size(), p.cols());
-  bezier<double>(d, x, v);
+  const CurveRows<double> v = curve_testing::bezier_at(d, x);
   long double sum = 0;
   for (Eigen::Index i = 0; i < x.size(); ++i)
     sum += (i == 0 || i == x.size() - 1 ? 1 : (i % 2 ? 4 : 2)) * static_cast<long double>(v.row(i).norm());
@@ -72,8 +71,7 @@ double simpson_length(const CurveRows<double>& p, double u, int panels = 20000) 
 // on a fine sampling (short by O(h^2 |f''|) per turning point).
 double total_variation(const CurveRows<double>& p, double u, int samples = 200001) {
   const CurveVector<double> x = CurveVector<double>::LinSpaced(samples, 0, u);
-  CurveRows<double> v(samples, 1);
-  bezier<double>(p, x, v);
+  const CurveRows<double> v = curve_testing::bezier_at(p, x);
   long double sum = 0;
   for (int i = 1; i < samples; ++i) sum += std::abs(static_cast<long double>(v(i, 0)) - v(i - 1, 0));
   return static_cast<double>(sum);

@@ -12,14 +12,6 @@ using namespace marionette;
 using curve_testing::random_points;
 using curve_testing::samples;
 
-namespace {
-CurveRows<double> eval(const CurveRows<double>& p, const CurveVector<double>& u) {
-  CurveRows<double> v(u.size(), p.cols());
-  bezier<double>(p, u, v);
-  return v;
-}
-}  // namespace
-
 TEST(curves_bezier, cubic_matches_the_matrix_form_of_the_notes_and_de_casteljau) {
   Eigen::Matrix4d M;  // course notes, Bezier "Matrix Form"
   M << 1, -3, 3, -1, 0, 3, -6, 3, 0, 0, 3, -3, 0, 0, 0, 1;
@@ -27,7 +19,7 @@ TEST(curves_bezier, cubic_matches_the_matrix_form_of_the_notes_and_de_casteljau)
     const auto d = curve_testing::uniform_int(1, 4);
     const CurveRows<double> p = random_points(4, d, 10);
     const CurveVector<double> u = samples(16, 0, 1);
-    const CurveRows<double> got = eval(p, u);
+    const CurveRows<double> got = curve_testing::bezier_at(p, u);
     CurveRows<double> dc(u.size(), d);
     de_casteljau<double>(p, u, dc);
     for (Eigen::Index k = 0; k < u.size(); ++k) {
@@ -42,7 +34,7 @@ TEST(curves_bezier, cubic_matches_the_matrix_form_of_the_notes_and_de_casteljau)
 TEST(curves_bezier, interpolates_its_end_points) {
   for (int n = 0; n <= bezier_max_degree; ++n) {
     const CurveRows<double> p = random_points(n + 1, 3);
-    const CurveRows<double> v = eval(p, CurveVector<double>::LinSpaced(2, 0, 1));
+    const CurveRows<double> v = curve_testing::bezier_at(p, CurveVector<double>::LinSpaced(2, 0, 1));
     EXPECT_LT((v.row(0) - p.row(0)).cwiseAbs().maxCoeff(), 1e-15);
     EXPECT_LT((v.row(1) - p.row(n)).cwiseAbs().maxCoeff(), 1e-15);
   }
@@ -55,7 +47,7 @@ TEST(curves_bezier, linear_precision_equally_spaced_control_points_trace_the_lin
     CurveRows<double> p(n + 1, 3);
     for (int i = 0; i <= n; ++i) p.row(i) = ends.row(0) + (double(i) / n) * (ends.row(1) - ends.row(0));
     const CurveVector<double> u = samples(20, 0, 1);
-    const CurveRows<double> v = eval(p, u);
+    const CurveRows<double> v = curve_testing::bezier_at(p, u);
     for (Eigen::Index k = 0; k < u.size(); ++k)
       EXPECT_LT((v.row(k) - (ends.row(0) + u[k] * (ends.row(1) - ends.row(0)))).cwiseAbs().maxCoeff(), 1e-13);
   }
@@ -66,7 +58,7 @@ TEST(curves_bezier, degree_25_matches_long_double_de_casteljau) {
   for (int trial = 0; trial < 100; ++trial) {
     const CurveRows<double> p = random_points(26, 2, 100);
     const CurveVector<double> u = samples(50, 0, 1);
-    const CurveRows<double> got = eval(p, u);
+    const CurveRows<double> got = curve_testing::bezier_at(p, u);
     const CurveRows<long double> pl = p.cast<long double>();
     const CurveVector<long double> ul = u.cast<long double>();
     CurveRows<long double> want(u.size(), 2);
@@ -81,7 +73,7 @@ TEST(curves_bezier, float_is_close_to_double) {
   const CurveVector<double> u = samples(100, 0, 1);
   CurveRows<float> vf(u.size(), 3);
   bezier<float>(p.cast<float>(), u.cast<float>(), vf);
-  EXPECT_LT((vf.cast<double>() - eval(p, u)).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((vf.cast<double>() - curve_testing::bezier_at(p, u)).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(curves_bezier, rejects_bad_input) {

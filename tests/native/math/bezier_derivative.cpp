@@ -11,11 +11,6 @@ using curve_testing::random_points;
 using curve_testing::uniform;
 
 namespace {
-CurveRows<double> eval(const CurveRows<double>& p, const CurveVector<double>& u) {
-  CurveRows<double> v(u.size(), p.cols());
-  bezier<double>(p, u, v);
-  return v;
-}
 CurveRows<double> derivative(const CurveRows<double>& p, int order) {
   CurveRows<double> d;
   bezier_derivative<double>(p, order, d);
@@ -29,12 +24,12 @@ TEST(curves_bezier_derivative, end_derivatives_are_n_times_the_end_legs) {
     const CurveRows<double> p = random_points(n + 1, 3);
     const CurveRows<double> d1 = derivative(p, 1);
     ASSERT_EQ(d1.rows(), n);
-    const CurveRows<double> ends = eval(d1, CurveVector<double>::LinSpaced(2, 0, 1));
+    const CurveRows<double> ends = curve_testing::bezier_at(d1, CurveVector<double>::LinSpaced(2, 0, 1));
     EXPECT_LT((ends.row(0) - double(n) * (p.row(1) - p.row(0))).cwiseAbs().maxCoeff(), 1e-12 * n);
     EXPECT_LT((ends.row(1) - double(n) * (p.row(n) - p.row(n - 1))).cwiseAbs().maxCoeff(), 1e-12 * n);
     if (n >= 2) {  // f''(0) = n (n - 1) (b2 - 2 b1 + b0)
       const CurveRows<double> d2 = derivative(p, 2);
-      const CurveRows<double> at0 = eval(d2, CurveVector<double>::Zero(1));
+      const CurveRows<double> at0 = curve_testing::bezier_at(d2, CurveVector<double>::Zero(1));
       EXPECT_LT((at0.row(0) - (n * (n - 1.0)) * (p.row(2) - 2 * p.row(1) + p.row(0))).cwiseAbs().maxCoeff(),
                 1e-12 * n * n);
     }
@@ -49,10 +44,10 @@ TEST(curves_bezier_derivative, matches_finite_differences) {
     const double u = uniform(0.1, 0.9), h = order == 1 ? 1e-5 : 1e-4;
     CurveVector<double> us(3);
     us << u - h, u, u + h;
-    const CurveRows<double> f = eval(p, us);
+    const CurveRows<double> f = curve_testing::bezier_at(p, us);
     const Eigen::RowVectorXd fd = order == 1 ? Eigen::RowVectorXd((f.row(2) - f.row(0)) / (2 * h))
                                              : Eigen::RowVectorXd((f.row(2) - 2 * f.row(1) + f.row(0)) / (h * h));
-    const CurveRows<double> exact = eval(derivative(p, order), CurveVector<double>::Constant(1, u));
+    const CurveRows<double> exact = curve_testing::bezier_at(derivative(p, order), CurveVector<double>::Constant(1, u));
     const double scale = std::max(1.0, exact.cwiseAbs().maxCoeff());
     EXPECT_LT((exact.row(0) - fd).cwiseAbs().maxCoeff(), (order == 1 ? 1e-7 : 1e-4) * scale) << n << " " << order;
   }

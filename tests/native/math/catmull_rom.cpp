@@ -10,6 +10,7 @@ using namespace marionette;
 using curve_testing::random_knots;
 using curve_testing::random_points;
 using curve_testing::segment_end;
+using curve_testing::spacing;
 
 namespace {
 CurveRows<double> segments(const CurveRows<double>& p, const CurveVector<double>& knots, CatmullRomEnds ends) {
@@ -17,7 +18,6 @@ CurveRows<double> segments(const CurveRows<double>& p, const CurveVector<double>
   catmull_rom<double>(p, knots, ends, seg);
   return seg;
 }
-double spacing(const CurveVector<double>& knots, int i) { return knots.size() ? knots[i + 1] - knots[i] : 1.0; }
 }  // namespace
 
 TEST(curves_catmull_rom, passes_through_points_with_secant_tangents) {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <random>
 
+#include "marionette/math/bezier.h"
 #include "marionette/math/curve_types.h"
 
 namespace marionette::curve_testing {
@@ -37,6 +38,18 @@ inline CurveVector<double> samples(Eigen::Index n, double lo, double hi) {
   CurveVector<double> u(n);
   for (Eigen::Index i = 0; i < n; ++i) u[i] = i == 0 ? lo : (i == n - 1 ? hi : uniform(lo, hi));
   return u;
+}
+
+// The Bezier curve with control points p at parameters u (Bernstein evaluation).
+inline CurveRows<double> bezier_at(const CurveRows<double>& p, const CurveVector<double>& u) {
+  CurveRows<double> v(u.size(), p.cols());
+  bezier<double>(p, u, v);
+  return v;
+}
+
+// Knot spacing t_(i+1) - t_i, 1 for uniform (empty) knots.
+inline double spacing(const CurveVector<double>& knots, Eigen::Index i) {
+  return knots.size() ? knots[i + 1] - knots[i] : 1.0;
 }
 
 // d^k f/dt^k (k = 0, 1, 2) at the start (at_end false) or end of cubic Bezier

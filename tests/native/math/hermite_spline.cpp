@@ -10,6 +10,7 @@ using namespace marionette;
 using curve_testing::random_knots;
 using curve_testing::random_points;
 using curve_testing::segment_end;
+using curve_testing::spacing;
 
 namespace {
 CurveRows<double> tangents(const CurveRows<double>& p, const CurveVector<double>& knots, SplineEnds ends,
@@ -23,7 +24,6 @@ CurveRows<double> segments(const CurveRows<double>& p, const CurveRows<double>& 
   hermite_segments<double>(p, v, knots, seg);
   return seg;
 }
-double spacing(const CurveVector<double>& knots, int i) { return knots.size() ? knots[i + 1] - knots[i] : 1.0; }
 }  // namespace
 
 TEST(curves_hermite_spline, is_c2_with_the_requested_ends) {
@@ -88,6 +88,28 @@ TEST(curves_hermite_spline, natural_reproduces_a_line) {
   for (int i = 0; i < 7; ++i) p.row(i) = ends.row(0) + knots[i] * ends.row(1);
   const CurveRows<double> v = tangents(p, knots, SplineEnds::natural);
   for (int i = 0; i < 7; ++i) EXPECT_LT((v.row(i) - ends.row(1)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(curves_hermite_spline, stays_c2_on_very_uneven_knots) {
+  // Spacings from 1e-6 to 1e3 side by side: the system stays diagonally dominant.
+  for (int trial = 0; trial < 100; ++trial) {
+    const int P = curve_testing::uniform_int(3, 12), m = P - 1;
+    CurveVector<double> knots(P);
+    knots[0] = 0;
+    for (int i = 1; i < P; ++i) knots[i] = knots[i - 1] + std::pow(10.0, curve_testing::uniform(-6, 3));
+    const CurveRows<double> p = random_points(P, 2);
+    const CurveRows<double> v = tangents(p, knots, SplineEnds::natural);
+    ASSERT_TRUE(v.allFinite());
+    const CurveRows<double> seg = segments(p, v, knots);
+    for (int i = 1; i < m; ++i) {
+      const Eigen::RowVectorXd left = segment_end(seg, i - 1, spacing(knots, i - 1), 2, true);
+      const Eigen::RowVectorXd right = segment_end(seg, i, spacing(knots, i), 2, false);
+      // The check itself rounds at eps |b| / h^2 (6 (b0 - 2 b1 + b2) / h^2): compare at that scale.
+      const double scale = std::max(seg.middleRows(4 * (i - 1), 4).cwiseAbs().maxCoeff() / std::pow(spacing(knots, i - 1), 2),
+                                    seg.middleRows(4 * i, 4).cwiseAbs().maxCoeff() / std::pow(spacing(knots, i), 2));
+      EXPECT_LT((left - right).cwiseAbs().maxCoeff(), 1e-12 * scale) << i;
+    }
+  }
 }
 
 TEST(curves_hermite_spline, rejects_bad_input) {
