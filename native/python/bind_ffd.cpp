@@ -42,8 +42,8 @@ Eigen::Vector3d corner(const py::handle& obj, const char* name) {
   return Eigen::Vector3d(b.rows(0, 0), b.rows(0, 1), b.rows(0, 2));
 }
 
-// The caller's `out`: same dtype and shape as rest, C-contiguous, writeable, and
-// either rest's own buffer (in place) or not overlapping it.
+// The caller's `out`: same dtype and shape as rest, C-contiguous, writeable (the
+// kernel itself refuses an out that overlaps rest without being rest).
 template <typename T>
 py::array_t<T> given_output(const py::handle& out, const marionette::bind::Batch<T>& rest) {
   if (!py::isinstance<py::array>(out)) throw invalid_input("out: expected a numpy array or None");
@@ -59,10 +59,6 @@ py::array_t<T> given_output(const py::handle& out, const marionette::bind::Batch
   if (!shape_ok)
     throw invalid_input("out: expected shape " + marionette::bind::shape_string(rest.array) + ", got " +
                         marionette::bind::shape_string(arr));
-  const T* o = static_cast<const T*>(arr.data());
-  const T* r = rest.array.data();
-  if (o != r && o < r + 3 * n && r < o + 3 * n)
-    throw invalid_input("out: overlaps rest without being the same array");
   return py::reinterpret_borrow<py::array_t<T>>(out);
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -86,8 +87,9 @@ void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && !(no_avx2 && *no_avx2))
     range = &avx2::deform_range<A, T>;
 #endif
-  // Chunks of a few thousand vertices: enough to amortise the call, fine enough to balance.
-  constexpr Eigen::Index chunk = 512;  // a multiple of every step width
+  // Chunks of 512 vertices (a multiple of every step width): enough to amortise
+  // the call, fine enough to balance the threads.
+  constexpr Eigen::Index chunk = 512;
   const Eigen::Index n = V.rows(), chunks = (n + chunk - 1) / chunk;
   const Eigen::Index vs = V.outerStride(), os = out.outerStride();
   const T* v = V.data();
@@ -124,6 +126,20 @@ void validate(Eigen::Index rows, Eigen::Index out_rows, const Eigen::Matrix4d& M
   require(std::isfinite(falloff) && falloff >= 0, "ffd: falloff must be finite and >= 0");
 }
 
+// In-place (same rows) is fine, as each step reads its rows before writing them;
+// any other overlap would read rows already overwritten.
+template <typename T>
+void require_no_partial_overlap(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Ref<FfdRows<T>>& out) {
+  if (V.rows() == 0 || (V.data() == out.data() && V.outerStride() == out.outerStride())) return;
+  const auto begin = [](const T* p) { return reinterpret_cast<std::uintptr_t>(p); };
+  const auto end = [&](const T* p, Eigen::Index stride) {
+    return begin(p + (V.rows() - 1) * stride + 3);
+  };
+  require(end(V.data(), V.outerStride()) <= begin(out.data()) ||
+              end(out.data(), out.outerStride()) <= begin(V.data()),
+          "ffd: out overlaps V without being V itself");
+}
+
 }  // namespace
 
 template <typename T>
@@ -132,6 +148,7 @@ void ffd(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Matrix4d& M,
          const Eigen::Vector3d& grid_min, const Eigen::Vector3d& grid_max, FfdOutside outside,
          double falloff, Eigen::Ref<FfdRows<T>> out) {
   validate(V.rows(), out.rows(), M, points, P, grid_min, grid_max, falloff);
+  require_no_partial_overlap<T>(V, out);
   // float32 accumulation is accurate enough for low degrees and twice as wide in SIMD.
   if constexpr (std::is_same_v<T, float>) {
     if (points.maxCoeff() <= 8) {

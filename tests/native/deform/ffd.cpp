@@ -389,6 +389,12 @@ TEST(ffd, rejects_bad_input) {
   throws([&] { call(V, M, L.points, L.P, L.lo, L.hi, 0, out); }, "matrix");
   throws([&] { call(V, L.M, L.points, L.P, L.lo, L.hi, -1.0, out); }, "falloff");
   throws([&] { call(V, L.M, L.points, L.P, L.lo, L.hi, std::nan(""), out); }, "falloff");
+  FfdRows<double> buf(11, 3);
+  buf.topRows(10) = V;
+  throws([&] {
+    marionette::ffd<double>(buf.topRows(10), L.M, L.points, L.P, L.lo, L.hi, FfdOutside::clamped, 0,
+                            buf.bottomRows(10));
+  }, "overlaps");
 }
 
 }  // namespace
