@@ -227,8 +227,10 @@ TEST(ffd, corner_vertices_follow_corner_points) {
 TEST(ffd, matches_long_double_reference_inside) {
   std::mt19937 gen(4);
   on_both_paths([&](const char* path) {
-    for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(4, 4, 4), Eigen::Array3i(8, 8, 8),
-                        Eigen::Array3i(3, 5, 2), Eigen::Array3i(9, 9, 9), Eigen::Array3i(17, 4, 6)}) {
+    // Cubes of 2, 3 and 4 points take the unrolled kernels, the others the general one.
+    for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(3, 3, 3), Eigen::Array3i(4, 4, 4),
+                        Eigen::Array3i(8, 8, 8), Eigen::Array3i(3, 5, 2), Eigen::Array3i(9, 9, 9),
+                        Eigen::Array3i(17, 4, 6)}) {
       const Lattice L = make_lattice(gen, points, 0.3);
       const FfdRows<double> V = vertices(gen, L, 50, 0.0, 1.0);
       expect_reference<double>(L, V, FfdOutside::clamped, 0.0, 1e-12, path);
@@ -255,7 +257,8 @@ TEST(ffd, high_degree_stays_accurate) {
 TEST(ffd, outside_modes_and_falloff_match_reference) {
   std::mt19937 gen(6);
   on_both_paths([&](const char* path) {
-    for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(4, 3, 5), Eigen::Array3i(4, 4, 4)}) {
+    for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(4, 3, 5), Eigen::Array3i(3, 3, 3),
+                        Eigen::Array3i(4, 4, 4)}) {
       const Lattice L = make_lattice(gen, points, 0.3);
       // Vertices well inside or well outside: the reference's inside test is exact.
       FfdRows<double> V = vertices(gen, L, 400, -0.6, 1.6);
