@@ -86,6 +86,8 @@ def bake(args):
 
 def render(args):
     scene = bpy.context.scene
+    if scene.camera is None:
+        raise BatchError("scene %s has no camera to render with" % scene.name)
     start, end = args.frames
     out = os.path.abspath(args.output)
     os.makedirs(out, exist_ok=True)

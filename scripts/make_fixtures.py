@@ -111,7 +111,19 @@ def build_ffd(path):
     bend_key.keyframe_insert("value", frame=1)
     bend_key.value = 1.0
     bend_key.keyframe_insert("value", frame=10)
+    _camera_and_light(scene, Vector((5.5, -5.5, 2.0)), Vector((0.5, 0, 1)))
+    scene.render.resolution_x = scene.render.resolution_y = 32
     bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
+
+
+def _camera_and_light(scene, eye, target):
+    direction = target - eye
+    cam = _link_obj("Camera", bpy.data.cameras.new("Camera"),
+                    Matrix.Translation(eye) @ direction.to_track_quat('-Z', 'Y').to_matrix().to_4x4())
+    scene.camera = cam
+    sun = bpy.data.lights.new("Sun", 'SUN')
+    sun.energy = 4.0
+    _link_obj("Sun", sun, Matrix.LocRotScale(Vector((2, -2, 5)), Euler((0.6, 0.2, 0.4)), None))
 
 
 def build_limb(path):
@@ -122,12 +134,7 @@ def build_limb(path):
     mat.diffuse_color = (0.8, 0.45, 0.3, 1.0)
     limb.data.materials.append(mat)
     bpy.ops.object.shade_smooth()
-    cam = _link_obj("Camera", bpy.data.cameras.new("Camera"),
-                    Matrix.LocRotScale(Vector((4.5, -4.5, 2.2)), Euler((math.radians(80), 0, math.radians(45))), None))
-    scene.camera = cam
-    sun = bpy.data.lights.new("Sun", 'SUN')
-    sun.energy = 4.0
-    _link_obj("Sun", sun, Matrix.LocRotScale(Vector((2, -2, 5)), Euler((0.6, 0.2, 0.4)), None))
+    _camera_and_light(scene, Vector((4.8, -4.8, 2.4)), Vector((0, 0, 1.0)))
     scene.render.resolution_x, scene.render.resolution_y = 320, 240
     bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
 

@@ -8,7 +8,7 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
-from ..stack import evaluate
+from ..stack.evaluation_context import depsgraph, evaluated
 from ..stack.kinds import DeformerKind
 from .settings import MarionetteFFDSettings
 
@@ -20,7 +20,7 @@ def lattice_points(lattice_obj):
 
     The deformed points come from the evaluated lattice, so the lattice's own
     shape keys and Edit Mode changes count, as for Blender's Lattice modifier."""
-    evaluated = lattice_obj.evaluated_get(evaluate.depsgraph()).data
+    evaluated = lattice_obj.evaluated_get(depsgraph()).data
     n = len(evaluated.points)
     rest = np.empty(n * 3, dtype=np.float32)
     deformed = np.empty(n * 3, dtype=np.float32)
@@ -30,7 +30,8 @@ def lattice_points(lattice_obj):
 
 
 def mesh_to_lattice(obj, lattice_obj):
-    return np.array(lattice_obj.matrix_world.inverted_safe() @ obj.matrix_world, dtype=np.float64)
+    return np.array(evaluated(lattice_obj).matrix_world.inverted_safe() @ evaluated(obj).matrix_world,
+                    dtype=np.float64)
 
 
 class FFDKind(DeformerKind):
@@ -58,8 +59,7 @@ class FFDKind(DeformerKind):
         lat = lat_obj.data
         rest, deformed = lattice_points(lat_obj)
         s = self.settings(deformer)
-        return (tuple(map(tuple, obj.matrix_world)), tuple(map(tuple, lat_obj.matrix_world)),
-                lat.points_u, lat.points_v, lat.points_w, rest.tobytes(), deformed.tobytes(),
+        return (mesh_to_lattice(obj, lat_obj).tobytes(), lat.points_u, lat.points_v, lat.points_w, rest.tobytes(), deformed.tobytes(),
                 s.outside, s.falloff)
 
     def deform(self, obj, deformer, positions, out):

@@ -13,15 +13,6 @@ _inputs = {}      # object name -> MeshInputs
 _signatures = {}  # object name -> signature of its last evaluation
 _results = {}     # object name -> last evaluated positions (#V by 3 float32)
 stats = {"evaluations": 0}
-_depsgraph = [None]  # the depsgraph a handler is running for, if any
-
-
-def depsgraph():
-    """The depsgraph to read evaluated control objects from."""
-    import bpy
-    return _depsgraph[0] or bpy.context.evaluated_depsgraph_get()
-
-
 def inputs_of(obj):
     cache = _inputs.get(obj.name)
     if cache is None:

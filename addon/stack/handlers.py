@@ -8,7 +8,7 @@ so nothing evaluates when nothing changed.
 import bpy
 from bpy.app.handlers import persistent
 
-from . import evaluate
+from . import evaluate, evaluation_context
 
 _busy = False
 _modes = {}        # object name -> mode at the last update, to see Edit Mode exits
@@ -24,29 +24,32 @@ def _update(scene, depsgraph, force=False):
     if _busy:
         return
     _busy = True
-    evaluate._depsgraph[0] = depsgraph
     try:
         updated_meshes = set()
         if depsgraph is not None:
             for u in depsgraph.updates:
                 if isinstance(u.id, bpy.types.Mesh) and u.is_updated_geometry:
                     updated_meshes.add(u.id.original.name)
-        for obj in _stack_objects(scene):
-            mode, last = obj.mode, _modes.get(obj.name)
-            _modes[obj.name] = mode
-            if mode == 'EDIT':
-                continue
-            if last == 'EDIT':
-                evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
-            elif obj.data.name in updated_meshes:
-                ours = obj.name in _own_writes
-                evaluate.mesh_changed(obj, weights_may_differ=not ours or mode == 'WEIGHT_PAINT')
-            _own_writes.discard(obj.name)
-            if evaluate.evaluate(obj, force=force):
-                _own_writes.add(obj.name)
+        with evaluation_context.using(depsgraph):
+            _evaluate_scene(scene, updated_meshes, force)
     finally:
-        evaluate._depsgraph[0] = None
         _busy = False
+
+
+def _evaluate_scene(scene, updated_meshes, force):
+    for obj in _stack_objects(scene):
+        mode, last = obj.mode, _modes.get(obj.name)
+        _modes[obj.name] = mode
+        if mode == 'EDIT':
+            continue
+        if last == 'EDIT':
+            evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
+        elif obj.data.name in updated_meshes:
+            ours = obj.name in _own_writes
+            evaluate.mesh_changed(obj, weights_may_differ=not ours or mode == 'WEIGHT_PAINT')
+        _own_writes.discard(obj.name)
+        if evaluate.evaluate(obj, force=force):
+            _own_writes.add(obj.name)
 
 
 def request(obj):

@@ -3,6 +3,8 @@ and vertex-group weights. Both are cached per mesh and re-read only when the
 mesh itself changed, never on a plain control or frame change."""
 import numpy as np
 
+from .evaluation_context import evaluated
+
 
 class ShapeKeyError(ValueError):
     pass
@@ -80,6 +82,7 @@ class MeshInputs:
         key = obj.data.shape_keys
         if key is None:
             return None
+        key = evaluated(key)  # animated values, in renders too
         return (key.use_relative, obj.show_only_shape_key, obj.active_shape_key_index,
                 tuple((b.name, b.value, b.mute, b.vertex_group, b.relative_key.name) for b in key.key_blocks))
 
@@ -92,6 +95,7 @@ class MeshInputs:
             raise ShapeKeyError("absolute shape keys are not supported; use relative shape keys")
         if self.keys is None:
             self.keys = {b.name: key_positions(b) for b in key.key_blocks}
+        key = evaluated(key)  # animated values, in renders too
         blocks = key.key_blocks
         reference = key.reference_key
         if obj.show_only_shape_key:

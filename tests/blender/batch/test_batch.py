@@ -83,3 +83,43 @@ def test_render_frames(scene_file, tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     assert sorted(os.listdir(out_dir)) == ["frame_0001.png", "frame_0002.png"]
     assert len([l for l in out.stdout.splitlines() if "rendered frame" in l]) == 2
+
+
+def test_render_without_camera_fails_clearly(scene_file, tmp_path):
+    bpy.ops.wm.open_mainfile(filepath=scene_file)
+    bpy.data.objects.remove(bpy.data.objects["Camera"])
+    bpy.ops.wm.save_mainfile()
+    out = run(scene_file, "render", "--frames", "1", "--output", str(tmp_path / "f"))
+    assert out.returncode != 0 and "has no camera" in out.stdout + out.stderr
+
+
+def _render_animation(blend, out_dir, addon):
+    """`blender -b FILE -a` as a render farm runs it, with or without Marionette."""
+    args = [bpy.app.binary_path, "-b", "--factory-startup", blend]
+    env = dict(os.environ)
+    if addon:
+        args += ["--addons", "marionette"]
+    else:
+        env["BLENDER_USER_SCRIPTS"] = "/nonexistent"
+    args += ["-o", str(out_dir / "f_####"), "-F", "PNG", "-s", "1", "-e", "10", "-j", "9", "-a"]
+    out = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
+    assert out.returncode == 0, out.stdout + out.stderr
+    import numpy as np
+    frames = {}
+    for f in (1, 10):
+        img = bpy.data.images.load(str(out_dir / ("f_%04d.png" % f)))
+        frames[f] = np.array(img.pixels[:])
+        bpy.data.images.remove(img)
+    return frames
+
+
+def test_render_animation_shows_each_frames_deformation(scene_file, tmp_path):
+    import numpy as np
+    live = _render_animation(scene_file, tmp_path / "live", addon=True)
+    assert np.abs(live[1] - live[10]).max() > 0.05, "frames 1 and 10 should differ"
+    # The same frames from a bake, rendered on a "node" without the add-on.
+    out = run(scene_file, "bake", "--frames", "1-10")
+    assert out.returncode == 0, out.stdout + out.stderr
+    baked = _render_animation(str(tmp_path / "shot.baked.blend"), tmp_path / "baked", addon=False)
+    for f in (1, 10):
+        assert np.abs(live[f] - baked[f]).max() < 1e-3, "frame %d" % f

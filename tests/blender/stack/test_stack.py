@@ -165,8 +165,10 @@ def test_shape_keys_come_before_and_keep_working(open_fixture):
     lat = bpy.data.objects["lattice_linear"]
     obj.shape_key_add(name="Basis")
     key = obj.shape_key_add(name="Puff")
+    # Shrink toward the centre: the mesh stays inside the lattice, where Blender's
+    # Lattice modifier and ours agree (outside, Blender fades over one cell).
     for i, p in enumerate(key.data):
-        p.co = p.co * (1.0 + 0.1 * (i % 3))
+        p.co = p.co * (1.0 - 0.1 * (i % 3))
     key.value = 0.7
     # Blender's own pipeline: shape keys, then its Lattice modifier (2x2x2 linear = ours).
     mod = obj.modifiers.new("Lattice", 'LATTICE')
