@@ -53,9 +53,9 @@ QuaternionSpline<T>::QuaternionSpline(const Eigen::Ref<const Quaternions>& keys,
   } else {
     require(times.allFinite(), "QuaternionSpline: times contain NaN or infinite values");
     for (Eigen::Index i = 1; i < K; ++i)
-      require(times(i) > times(i - 1), "QuaternionSpline: times must be strictly increasing (times[" +
-                                           std::to_string(i) + "] <= times[" +
-                                           std::to_string(i - 1) + "])");
+      if (!(times(i) > times(i - 1)))
+        throw invalid_input("QuaternionSpline: times must be strictly increasing (times[" + std::to_string(i) +
+                            "] <= times[" + std::to_string(i - 1) + "])");
     times_ = times;
   }
 

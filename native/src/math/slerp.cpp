@@ -12,13 +12,16 @@ using QuaternionRows = Eigen::Matrix<T, Eigen::Dynamic, 4, Eigen::RowMajor>;
 
 template <typename T>
 void require_unit_quaternions(const Eigen::Ref<const QuaternionRows<T>>& Q, const std::string& what) {
+  // Messages are built only on failure: this runs once per input row.
   for (Eigen::Index i = 0; i < Q.rows(); ++i) {
     const auto q = Q.row(i);
-    require(q.allFinite(), what + ": row " + std::to_string(i) + " contains NaN or infinite values");
+    if (!q.allFinite())
+      throw invalid_input(what + ": row " + std::to_string(i) + " contains NaN or infinite values");
     const double norm = q.template cast<double>().norm();
-    require(std::abs(norm - 1.0) <= unit_quaternion_tolerance,
-            what + ": row " + std::to_string(i) + " is not a unit quaternion (norm " +
-                std::to_string(norm) + ", tolerance " + std::to_string(unit_quaternion_tolerance) + ")");
+    if (std::abs(norm - 1.0) > unit_quaternion_tolerance)
+      throw invalid_input(what + ": row " + std::to_string(i) + " is not a unit quaternion (norm " +
+                          std::to_string(norm) + ", tolerance " + std::to_string(unit_quaternion_tolerance) +
+                          ")");
   }
 }
 
@@ -33,26 +36,39 @@ void slerp(const Eigen::Ref<const QuaternionRows<T>>& A, const Eigen::Ref<const 
               std::to_string(A.rows()) + ", " + std::to_string(B.rows()) + ", " +
               std::to_string(U.rows()) + ")");
   require(U.allFinite(), "slerp: u contains NaN or infinite values");
-  require_unit_quaternions<T>(A, "slerp: a");
-  require_unit_quaternions<T>(B, "slerp: b");
 
   // Below this angle lerp's weights equal slerp's to within one ulp.
   const T small = std::sqrt(std::numeric_limits<T>::epsilon());
+  const T tolerance = T(unit_quaternion_tolerance);
   const bool a1 = A.rows() == 1, b1 = B.rows() == 1, u1 = U.rows() == 1;
-#pragma omp parallel for schedule(static) if (n > 8192)
+  bool rejected = false;  // the unit test is fused into the loop; the message comes after it
+#pragma omp parallel for schedule(static) reduction(|| : rejected) if (n > 8192)
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix<T, 1, 4> a = A.row(a1 ? 0 : i).normalized();
-    Eigen::Matrix<T, 1, 4> b = B.row(b1 ? 0 : i).normalized();
+    Eigen::Matrix<T, 1, 4> a = A.row(a1 ? 0 : i), b = B.row(b1 ? 0 : i);
+    const T la = a.norm(), lb = b.norm();
+    if (!(std::abs(la - T(1)) <= tolerance && std::abs(lb - T(1)) <= tolerance)) {  // also NaN
+      rejected = true;
+      continue;
+    }
+    a /= la;
+    b /= lb;
     if (a.dot(b) < T(0)) b = -b;  // the shorter arc
     const T u = U(u1 ? 0 : i);
-    const T omega = T(2) * std::atan2((a - b).norm(), (a + b).norm());
+    // |a - b| = 2 sin(W/2) and |a + b| = 2 cos(W/2) give W, sin W and cos W accurately at any angle.
+    const T d = (a - b).norm(), s = (a + b).norm();
+    const T omega = T(2) * std::atan2(d, s);
     T wa = T(1) - u, wb = u;
     if (omega > small) {
-      const T s = std::sin(omega);
-      wa = std::sin((T(1) - u) * omega) / s;
-      wb = std::sin(u * omega) / s;
+      const T sin_omega = d * s / T(2), cos_omega = (s - d) * (s + d) / T(4);
+      wb = std::sin(u * omega) / sin_omega;
+      wa = std::cos(u * omega) - cos_omega * wb;  // sin((1-u) W) / sin W
     }
     Q.row(i) = wa * a + wb * b;
+  }
+  if (rejected) {
+    require_unit_quaternions<T>(A, "slerp: a");
+    require_unit_quaternions<T>(B, "slerp: b");
+    throw invalid_input("slerp: a or b is not a unit quaternion");  // a borderline norm, rounded apart
   }
 }
 
