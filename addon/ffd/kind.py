@@ -8,25 +8,45 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
-from ..stack.evaluation_context import depsgraph, evaluated
+from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
 from .settings import MarionetteFFDSettings
 
 MIN_POINTS, MAX_POINTS = 2, 64
 
 
-def lattice_points(lattice_obj):
-    """(rest #P by 3, deformed #P by 3) float64 lattice-local points, u fastest.
+_grid_bounds = {}  # (lattice name, points) -> rest grid (min, max), read outside Edit Mode
 
-    The deformed points come from the evaluated lattice, so the lattice's own
-    shape keys and Edit Mode changes count, as for Blender's Lattice modifier."""
-    evaluated = lattice_obj.evaluated_get(depsgraph()).data
-    n = len(evaluated.points)
-    rest = np.empty(n * 3, dtype=np.float32)
-    deformed = np.empty(n * 3, dtype=np.float32)
-    lattice_obj.data.points.foreach_get("co", rest)
-    evaluated.points.foreach_get("co_deform", deformed)
-    return rest.reshape(-1, 3).astype(np.float64), deformed.reshape(-1, 3).astype(np.float64)
+
+def grid_bounds(lattice_obj):
+    """(min, max) corners of the lattice's rest grid, lattice-local.
+
+    Blender 3.4 returns garbage for LatticePoint.co while the lattice is in
+    Edit Mode (its getter indexes the wrong point array), so the bounds are
+    read in Object Mode and remembered; Blender spaces new grids one unit
+    apart around the origin, which is the fallback."""
+    lat = lattice_obj.data
+    dims = (lat.points_u, lat.points_v, lat.points_w)
+    key = (lat.name, dims)
+    if not lat.is_editmode:
+        rest = np.empty(len(lat.points) * 3, dtype=np.float32)
+        lat.points.foreach_get("co", rest)
+        rest = rest.reshape(-1, 3).astype(np.float64)
+        _grid_bounds[key] = (rest.min(axis=0), rest.max(axis=0))
+    if key not in _grid_bounds:
+        half = 0.5 * (np.array(dims, dtype=np.float64) - 1)
+        return -half, half
+    return _grid_bounds[key]
+
+
+def deformed_points(lattice_obj):
+    """#P by 3 float64 deformed lattice-local points, u fastest, from the
+    evaluated lattice: its shape keys and Edit Mode changes count, as for
+    Blender's Lattice modifier."""
+    points = evaluated(lattice_obj).data.points
+    deformed = np.empty(len(points) * 3, dtype=np.float32)
+    points.foreach_get("co_deform", deformed)
+    return deformed.reshape(-1, 3).astype(np.float64)
 
 
 def mesh_to_lattice(obj, lattice_obj):
@@ -57,18 +77,19 @@ class FFDKind(DeformerKind):
     def signature(self, obj, deformer):
         lat_obj = deformer.control
         lat = lat_obj.data
-        rest, deformed = lattice_points(lat_obj)
+        lo, hi = grid_bounds(lat_obj)
         s = self.settings(deformer)
-        return (mesh_to_lattice(obj, lat_obj).tobytes(), lat.points_u, lat.points_v, lat.points_w, rest.tobytes(), deformed.tobytes(),
+        return (mesh_to_lattice(obj, lat_obj).tobytes(), lat.points_u, lat.points_v, lat.points_w,
+                lo.tobytes(), hi.tobytes(), deformed_points(lat_obj).tobytes(),
                 s.outside, s.falloff)
 
     def deform(self, obj, deformer, positions, out):
         lat_obj = deformer.control
         lat = lat_obj.data
-        rest, deformed = lattice_points(lat_obj)
+        lo, hi = grid_bounds(lat_obj)
         s = self.settings(deformer)
         native.ffd(positions, mesh_to_lattice(obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w),
-                   deformed, rest.min(axis=0), rest.max(axis=0),
+                   deformed_points(lat_obj), lo, hi,
                    outside=s.outside, falloff=s.falloff, out=out)
 
     def draw(self, layout, deformer):

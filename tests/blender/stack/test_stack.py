@@ -339,3 +339,37 @@ def test_selected_vertices_fit_in_edit_mode(open_fixture):
     to_lat = lat.matrix_world.inverted() @ obj.matrix_world
     z = [(to_lat @ v.co).z for v in obj.data.vertices if v.co.z > 0.5]
     assert abs(min(z) + 0.5) < 1e-4 and abs(max(z) - 0.5) < 1e-4
+
+
+def test_lattice_edit_mode_and_object_motion_update_live(bent):
+    obj, lat = bent
+    before = evaluated_positions(obj)
+    make_active(lat)
+    bpy.ops.object.mode_set(mode='EDIT')
+    lat.data.points[0].co_deform.x += 0.4
+    lat.data.update_tag()
+    in_edit = evaluated_positions(obj)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert np.abs(in_edit - before).max() > 1e-3
+    assert np.abs(evaluated_positions(obj) - in_edit).max() < 1e-6
+    lat.location.x += 0.05
+    moved = evaluated_positions(obj)
+    assert np.abs(moved - in_edit).max() > 1e-4
+    import ffd_reference as ref
+    want = ref.ffd(rest_of(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
+    assert np.abs(moved - want).max() < 1e-5
+
+
+def test_deleting_vertices_rebinds_cleanly(bent):
+    obj, lat = bent
+    count = len(obj.data.vertices)
+    make_active(obj)
+    bpy.ops.object.mode_set(mode='EDIT')
+    bm = bmesh.from_edit_mesh(obj.data)
+    bmesh.ops.delete(bm, geom=[v for v in bm.verts if v.co.z > 0.6], context='VERTS')
+    bmesh.update_edit_mesh(obj.data)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert 0 < len(obj.data.vertices) < count
+    import ffd_reference as ref
+    want = ref.ffd(rest_of(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
+    assert np.abs(evaluated_positions(obj) - want).max() < 1e-5
