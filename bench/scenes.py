@@ -4,7 +4,8 @@ import numpy as np
 
 
 def fresh():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
+    # read_factory_settings would also reset preferences and disable the add-on.
+    bpy.ops.wm.read_homefile(use_empty=True)
 
 
 def grid(n, name="grid"):
