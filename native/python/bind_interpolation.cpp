@@ -72,8 +72,10 @@ class PySpline {
           const auto K = bind::batch<T>(keys, {4}, "keys");
           if (times.is_none()) return QuaternionSpline<T>(quaternions(K), Column<T>());
           const auto t = bind::batch<T>(times, {-1}, "times");
-          if (!t.single) throw invalid_input("times: expected a 1D array, got shape " + bind::shape_string(t.array));
-          return QuaternionSpline<T>(quaternions(K), Eigen::Map<const Column<T>>(t.array.data(), t.array.size()));
+          if (!t.single)
+            throw invalid_input("times: expected a 1D array, got shape " + bind::shape_string(t.array));
+          return QuaternionSpline<T>(quaternions(K),
+                                     Eigen::Map<const Column<T>>(t.array.data(), t.array.size()));
         })) {}
 
   py::object evaluate(const py::object& t) const { return run(t, 4, false); }
@@ -99,21 +101,24 @@ class PySpline {
   }
 
   py::object run(const py::handle& t, py::ssize_t width, bool velocity) const {
-    return std::visit([&](const auto& s) -> py::object {
-      using T = typename std::decay_t<decltype(s)>::Times::Scalar;
-      const auto times = params_arg<T>(t, "t");
-      const py::ssize_t n = times.size();
-      auto out = bind::output<T>(n, {width}, times.single);
-      {
-        py::gil_scoped_release release;
-        if (velocity)
-          s.angular_velocity(column(times), Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-                                                out.mutable_data(), n, 3));
-        else
-          s.evaluate(column(times), Eigen::Map<QuaternionRows<T>>(out.mutable_data(), n, 4));
-      }
-      return std::move(out);
-    }, spline_);
+    return std::visit(
+        [&](const auto& s) -> py::object {
+          using T = typename std::decay_t<decltype(s)>::Times::Scalar;
+          const auto times = params_arg<T>(t, "t");
+          const py::ssize_t n = times.size();
+          auto out = bind::output<T>(n, {width}, times.single);
+          {
+            py::gil_scoped_release release;
+            if (velocity)
+              s.angular_velocity(
+                  column(times),
+                  Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>>(out.mutable_data(), n, 3));
+            else
+              s.evaluate(column(times), Eigen::Map<QuaternionRows<T>>(out.mutable_data(), n, 4));
+          }
+          return std::move(out);
+        },
+        spline_);
   }
 
   Variant spline_;

@@ -18,20 +18,15 @@ using py::arg;
 
 namespace {
 
-template <typename T>
-using Points = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
-template <typename T>
-using Params = Eigen::Matrix<T, Eigen::Dynamic, 2, Eigen::RowMajor>;
-
 // Evaluate positions (or, with derivatives, the tuple (position, du, dv, duv,
 // normal)) at uv through positions(UV, P) / frames(UV, P, Du, Dv, Duv, N).
 template <typename T, typename Positions, typename Frames>
 py::object evaluate(const py::handle& uv, bool derivatives, Positions&& positions, Frames&& frames) {
   const auto b = bind::batch<T>(uv, {2}, "uv");
   const py::ssize_t n = b.size();
-  const Eigen::Map<const Params<T>> UV(b.array.data(), n, 2);
+  const Eigen::Map<const PatchParams<T>> UV(b.array.data(), n, 2);
   auto out = [&] { return bind::output<T>(n, {3}, b.single); };
-  auto view = [n](py::array_t<T>& a) { return Eigen::Map<Points<T>>(a.mutable_data(), n, 3); };
+  auto view = [n](py::array_t<T>& a) { return Eigen::Map<PatchPoints<T>>(a.mutable_data(), n, 3); };
   auto p = out();
   if (!derivatives) {
     py::gil_scoped_release release;
@@ -55,7 +50,7 @@ py::object bilinear_py(const py::object& corners, const py::object& uv, bool der
     const bool shaped = c.single ? c.array.shape(0) == 4 : c.size() == 2 && c.array.shape(1) == 2;
     if (!shaped)
       throw invalid_input("corners: expected shape (4, 3) or (2, 2, 3), got " + bind::shape_string(c.array));
-    const Eigen::Map<const Points<T>> C(c.array.data(), 4, 3);
+    const Eigen::Map<const PatchPoints<T>> C(c.array.data(), 4, 3);
     return evaluate<T>(
         uv, derivatives, [&](const auto& UV, auto P) { bilinear_patch<T>(C, UV, P); },
         [&](const auto& UV, auto P, auto Du, auto Dv, auto Duv, auto N) {
@@ -69,9 +64,10 @@ py::object bezier_py(const py::object& control, const py::object& uv, bool deriv
     using T = decltype(tag);
     const auto c = bind::batch<T>(control, {-1, -1, 3}, "control");
     if (!c.single)
-      throw invalid_input("control: expected one (m+1, n+1, 3) grid, got shape " + bind::shape_string(c.array));
+      throw invalid_input("control: expected one (m+1, n+1, 3) grid, got shape " +
+                          bind::shape_string(c.array));
     const int m = int(c.array.shape(0)) - 1, n = int(c.array.shape(1)) - 1;
-    const Eigen::Map<const Points<T>> C(c.array.data(), (m + 1) * (n + 1), 3);
+    const Eigen::Map<const PatchPoints<T>> C(c.array.data(), (m + 1) * (n + 1), 3);
     return evaluate<T>(
         uv, derivatives, [&](const auto& UV, auto P) { bezier_patch<T>(C, m, n, UV, P); },
         [&](const auto& UV, auto P, auto Du, auto Dv, auto Duv, auto N) {
@@ -98,12 +94,16 @@ f(u, v) = p00 (1-u)(1-v) + p01 (1-u) v + p10 u (1-v) + p11 u v
 
 corners: (2, 2, 3) grid p[i][j] (i along u), or (4, 3) rows p00, p01, p10, p11
 (that grid flattened, NOT perimeter order); uv: (2,) or (N, 2).
-Returns positions (3,) or (N, 3) in the dtype of corners.)doc") + frames_doc).c_str());
+Returns positions (3,) or (N, 3) in the dtype of corners.)doc") +
+         frames_doc)
+            .c_str());
   m.def("bezier_patch", &bezier_py, arg("control"), arg("uv"), arg("derivatives") = false,
         (std::string(R"doc(Tensor-product Bezier patch of any degree (bicubic for a 4 x 4 grid).
 
 f(u, v) = sum_ij b_ij B_i^m(u) B_j^n(v)
 
 control: (m+1, n+1, 3) control points b[i][j], i along u, 1 <= m, n <= 40;
-uv: (2,) or (N, 2). Returns positions (3,) or (N, 3) in the dtype of control.)doc") + frames_doc).c_str());
+uv: (2,) or (N, 2). Returns positions (3,) or (N, 3) in the dtype of control.)doc") +
+         frames_doc)
+            .c_str());
 }

@@ -12,10 +12,6 @@ namespace marionette {
 namespace {
 
 template <typename T>
-using Points = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
-template <typename T>
-using Params = Eigen::Matrix<T, Eigen::Dynamic, 2, Eigen::RowMajor>;
-template <typename T>
 using Row3 = Eigen::Matrix<T, 1, 3>;
 
 // B_i^n(s) and d/ds B_i^n(s) = n (B_{i-1}^{n-1}(s) - B_i^{n-1}(s)), i = 0..n.
@@ -24,8 +20,7 @@ void basis_and_derivative(int n, T s, T* b, T* db) {
   bernstein<T>(n, s, b);
   T lower[bezier_max_degree + 1];
   bernstein<T>(n - 1, s, lower);
-  for (int i = 0; i <= n; ++i)
-    db[i] = T(n) * ((i > 0 ? lower[i - 1] : T(0)) - (i < n ? lower[i] : T(0)));
+  for (int i = 0; i <= n; ++i) db[i] = T(n) * ((i > 0 ? lower[i - 1] : T(0)) - (i < n ? lower[i] : T(0)));
 }
 
 // Thresholds below which a tangent or a cross product is round-off, for
@@ -62,9 +57,10 @@ Row3<T> unit_normal(const Row3<T>& du, const Row3<T>& dv, const Row3<T>& duv, T 
 
 // The shared kernel: positions always, the rest when Du is given (then all are).
 template <typename T>
-void evaluate(const Eigen::Ref<const Points<T>>& control, int m, int n,
-              const Eigen::Ref<const Params<T>>& UV, Eigen::Ref<Points<T>>& P, Eigen::Ref<Points<T>>* Du,
-              Eigen::Ref<Points<T>>* Dv, Eigen::Ref<Points<T>>* Duv, Eigen::Ref<Points<T>>* N) {
+void evaluate(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
+              const Eigen::Ref<const PatchParams<T>>& UV, Eigen::Ref<PatchPoints<T>>& P,
+              Eigen::Ref<PatchPoints<T>>* Du, Eigen::Ref<PatchPoints<T>>* Dv, Eigen::Ref<PatchPoints<T>>* Duv,
+              Eigen::Ref<PatchPoints<T>>* N) {
   require(m >= 1 && n >= 1 && m <= bezier_max_degree && n <= bezier_max_degree,
           "bezier_patch: degrees must be in 1.." + std::to_string(bezier_max_degree) + ", got (" +
               std::to_string(m) + ", " + std::to_string(n) + ")");
@@ -74,8 +70,8 @@ void evaluate(const Eigen::Ref<const Points<T>>& control, int m, int n,
   require(control.allFinite(), "bezier_patch: control points contain NaN or infinite values");
   require(UV.allFinite(), "bezier_patch: uv contains NaN or infinite values");
   const Eigen::Index count = UV.rows();
-  require(P.rows() == count && (!Du || (Du->rows() == count && Dv->rows() == count &&
-                                        Duv->rows() == count && N->rows() == count)),
+  require(P.rows() == count && (!Du || (Du->rows() == count && Dv->rows() == count && Duv->rows() == count &&
+                                        N->rows() == count)),
           "bezier_patch: outputs must have one row per (u, v)");
   const bool derivatives = Du != nullptr;
   const Tolerances<T> tol(m, n, control.rowwise().norm().maxCoeff());
@@ -116,25 +112,26 @@ void evaluate(const Eigen::Ref<const Points<T>>& control, int m, int n,
 }  // namespace
 
 template <typename T>
-void bezier_patch(const Eigen::Ref<const Points<T>>& control, int m, int n,
-                  const Eigen::Ref<const Params<T>>& UV, Eigen::Ref<Points<T>> P) {
+void bezier_patch(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
+                  const Eigen::Ref<const PatchParams<T>>& UV, Eigen::Ref<PatchPoints<T>> P) {
   evaluate<T>(control, m, n, UV, P, nullptr, nullptr, nullptr, nullptr);
 }
 
 template <typename T>
-void bezier_patch(const Eigen::Ref<const Points<T>>& control, int m, int n,
-                  const Eigen::Ref<const Params<T>>& UV, Eigen::Ref<Points<T>> P, Eigen::Ref<Points<T>> Du,
-                  Eigen::Ref<Points<T>> Dv, Eigen::Ref<Points<T>> Duv, Eigen::Ref<Points<T>> N) {
+void bezier_patch(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
+                  const Eigen::Ref<const PatchParams<T>>& UV, Eigen::Ref<PatchPoints<T>> P,
+                  Eigen::Ref<PatchPoints<T>> Du, Eigen::Ref<PatchPoints<T>> Dv,
+                  Eigen::Ref<PatchPoints<T>> Duv, Eigen::Ref<PatchPoints<T>> N) {
   evaluate<T>(control, m, n, UV, P, &Du, &Dv, &Duv, &N);
 }
 
-#define MARIONETTE_INSTANTIATE(T)                                                                   \
-  template void bezier_patch<T>(const Eigen::Ref<const Points<T>>&, int, int,                       \
-                                const Eigen::Ref<const Params<T>>&, Eigen::Ref<Points<T>>);         \
-  template void bezier_patch<T>(const Eigen::Ref<const Points<T>>&, int, int,                       \
-                                const Eigen::Ref<const Params<T>>&, Eigen::Ref<Points<T>>,          \
-                                Eigen::Ref<Points<T>>, Eigen::Ref<Points<T>>, Eigen::Ref<Points<T>>, \
-                                Eigen::Ref<Points<T>>);
+#define MARIONETTE_INSTANTIATE(T)                                                                     \
+  template void bezier_patch<T>(const Eigen::Ref<const PatchPoints<T>>&, int, int,                    \
+                                const Eigen::Ref<const PatchParams<T>>&, Eigen::Ref<PatchPoints<T>>); \
+  template void bezier_patch<T>(const Eigen::Ref<const PatchPoints<T>>&, int, int,                    \
+                                const Eigen::Ref<const PatchParams<T>>&, Eigen::Ref<PatchPoints<T>>,  \
+                                Eigen::Ref<PatchPoints<T>>, Eigen::Ref<PatchPoints<T>>,               \
+                                Eigen::Ref<PatchPoints<T>>, Eigen::Ref<PatchPoints<T>>);
 MARIONETTE_INSTANTIATE(float)
 MARIONETTE_INSTANTIATE(double)
 #undef MARIONETTE_INSTANTIATE

@@ -45,8 +45,7 @@ QuaternionSpline<T>::QuaternionSpline(const Eigen::Ref<const Quaternions>& keys,
   const Eigen::Index K = keys.rows();
   require(K >= 2, "QuaternionSpline: needs at least 2 keys, got " + std::to_string(K));
   require(times.size() == 0 || times.size() == K,
-          "QuaternionSpline: " + std::to_string(K) + " keys but " + std::to_string(times.size()) +
-              " times");
+          "QuaternionSpline: " + std::to_string(K) + " keys but " + std::to_string(times.size()) + " times");
   require_unit_quaternions<T>(keys, "QuaternionSpline: keys");
   if (times.size() == 0) {
     times_ = Times::LinSpaced(K, T(0), T(K - 1));
@@ -54,8 +53,8 @@ QuaternionSpline<T>::QuaternionSpline(const Eigen::Ref<const Quaternions>& keys,
     require(times.allFinite(), "QuaternionSpline: times contain NaN or infinite values");
     for (Eigen::Index i = 1; i < K; ++i)
       if (!(times(i) > times(i - 1)))
-        throw invalid_input("QuaternionSpline: times must be strictly increasing (times[" + std::to_string(i) +
-                            "] <= times[" + std::to_string(i - 1) + "])");
+        throw invalid_input("QuaternionSpline: times must be strictly increasing (times[" +
+                            std::to_string(i) + "] <= times[" + std::to_string(i - 1) + "])");
     times_ = times;
   }
 
@@ -92,8 +91,8 @@ Eigen::Index QuaternionSpline<T>::locate(T t, T& s) const {
   const Eigen::Index last = times_.size() - 1;
   const T* begin = times_.data();
   // The segment k with t_k <= t < t_{k+1}; the last segment also owns t_last and beyond.
-  const Eigen::Index k = std::clamp<Eigen::Index>(std::upper_bound(begin, begin + last + 1, t) - begin - 1,
-                                                  0, last - 1);
+  const Eigen::Index k =
+      std::clamp<Eigen::Index>(std::upper_bound(begin, begin + last + 1, t) - begin - 1, 0, last - 1);
   s = std::clamp((t - times_(k)) / (times_(k + 1) - times_(k)), T(0), T(1));
   return k;
 }

@@ -27,14 +27,13 @@ void require_unit_quaternions(const Eigen::Ref<const QuaternionRows<T>>& Q, cons
 
 template <typename T>
 void slerp(const Eigen::Ref<const QuaternionRows<T>>& A, const Eigen::Ref<const QuaternionRows<T>>& B,
-           const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& U,
-           Eigen::Ref<QuaternionRows<T>> Q) {
+           const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& U, Eigen::Ref<QuaternionRows<T>> Q) {
   const Eigen::Index n = Q.rows();
   auto fits = [n](Eigen::Index rows) { return rows == n || rows == 1; };
   require(fits(A.rows()) && fits(B.rows()) && fits(U.rows()),
           "slerp: a, b and u must have " + std::to_string(n) + " rows or a single one (got " +
-              std::to_string(A.rows()) + ", " + std::to_string(B.rows()) + ", " +
-              std::to_string(U.rows()) + ")");
+              std::to_string(A.rows()) + ", " + std::to_string(B.rows()) + ", " + std::to_string(U.rows()) +
+              ")");
   require(U.allFinite(), "slerp: u contains NaN or infinite values");
 
   // Below this angle lerp's weights equal slerp's to within one ulp.
@@ -72,13 +71,11 @@ void slerp(const Eigen::Ref<const QuaternionRows<T>>& A, const Eigen::Ref<const 
   }
 }
 
-#define MARIONETTE_INSTANTIATE(T)                                                                  \
-  template void require_unit_quaternions<T>(const Eigen::Ref<const QuaternionRows<T>>&,            \
-                                            const std::string&);                                    \
-  template void slerp<T>(const Eigen::Ref<const QuaternionRows<T>>&,                               \
-                         const Eigen::Ref<const QuaternionRows<T>>&,                               \
-                         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>&,             \
-                         Eigen::Ref<QuaternionRows<T>>);
+#define MARIONETTE_INSTANTIATE(T)                                                                            \
+  template void require_unit_quaternions<T>(const Eigen::Ref<const QuaternionRows<T>>&, const std::string&); \
+  template void slerp<T>(                                                                                    \
+      const Eigen::Ref<const QuaternionRows<T>>&, const Eigen::Ref<const QuaternionRows<T>>&,                \
+      const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>&, Eigen::Ref<QuaternionRows<T>>);
 MARIONETTE_INSTANTIATE(float)
 MARIONETTE_INSTANTIATE(double)
 #undef MARIONETTE_INSTANTIATE

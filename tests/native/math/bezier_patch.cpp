@@ -32,8 +32,8 @@ Eigen::RowVector3d point(const Points& control, int m, int n, double u, double v
 // The defining double sum with binomials and powers, written out independently.
 Eigen::RowVector3d bernstein_sum(const Points& control, int m, int n, double u, double v) {
   auto B = [](int deg, int i, double s) {
-    return std::tgamma(deg + 1.0) / (std::tgamma(i + 1.0) * std::tgamma(deg - i + 1.0)) *
-           std::pow(s, i) * std::pow(1 - s, deg - i);
+    return std::tgamma(deg + 1.0) / (std::tgamma(i + 1.0) * std::tgamma(deg - i + 1.0)) * std::pow(s, i) *
+           std::pow(1 - s, deg - i);
   };
   Eigen::RowVector3d f = Eigen::RowVector3d::Zero();
   for (int i = 0; i <= m; ++i)
@@ -71,7 +71,8 @@ TEST(bezier_patch, derivatives_match_central_differences) {
       auto P = [&](double a, double b) { return point(control, m, n, a, b); };
       const Eigen::RowVector3d du = (P(u + h, v) - P(u - h, v)) / (2 * h);
       const Eigen::RowVector3d dv = (P(u, v + h) - P(u, v - h)) / (2 * h);
-      const Eigen::RowVector3d duv = (P(u + h, v + h) - P(u + h, v - h) - P(u - h, v + h) + P(u - h, v - h)) / (4 * h * h);
+      const Eigen::RowVector3d duv =
+          (P(u + h, v + h) - P(u + h, v - h) - P(u - h, v + h) + P(u - h, v - h)) / (4 * h * h);
       const double scale = 1.0 + m * n;
       EXPECT_LT((f.du.row(k) - du).norm(), 1e-8 * scale);
       EXPECT_LT((f.dv.row(k) - dv).norm(), 1e-8 * scale);
@@ -134,7 +135,8 @@ TEST(bezier_patch, planar_grid_gives_a_planar_surface_with_constant_normal) {
     const Eigen::RowVector3d e2 = e1.cross(random_unit_vector(gen).transpose()).normalized();
     Points c(16, 3);
     for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) c.row(4 * i + j) = origin + (i / 3.0 + jitter(gen)) * e1 + (j / 3.0 + jitter(gen)) * e2;
+      for (int j = 0; j < 4; ++j)
+        c.row(4 * i + j) = origin + (i / 3.0 + jitter(gen)) * e1 + (j / 3.0 + jitter(gen)) * e2;
     const Frame f = evaluate(c, 3, 3, random_params(gen, 300));
     const Eigen::RowVector3d normal = e1.cross(e2);
     for (int k = 0; k < f.p.rows(); ++k) {
@@ -178,8 +180,13 @@ TEST(bezier_patch, collapsed_edges_get_the_limit_normal) {
     for (int k = 0; k < 5; ++k) {
       const double s = 0.1 + 0.2 * k;
       const double fixed = edge % 2 ? 1.0 : 0.0, in = edge % 2 ? 1.0 - e : e;
-      if (edge < 2) { on.row(k) << s, fixed; inside.row(k) << s, in; }
-      else { on.row(k) << fixed, s; inside.row(k) << in, s; }
+      if (edge < 2) {
+        on.row(k) << s, fixed;
+        inside.row(k) << s, in;
+      } else {
+        on.row(k) << fixed, s;
+        inside.row(k) << in, s;
+      }
     }
     const Frame f = evaluate(c, 3, 3, on), g = evaluate(c, 3, 3, inside);
     for (int k = 0; k < 5; ++k) {
@@ -223,7 +230,7 @@ TEST(bezier_patch, rejects_bad_input) {
   const Points c = Points::Zero(16, 3);
   const Params uv = Params::Constant(1, 2, 0.5);
   Points p(1, 3);
-  EXPECT_THROW(bezier_patch<double>(c, 3, 2, uv, p), invalid_input);   // 16 points for 12
+  EXPECT_THROW(bezier_patch<double>(c, 3, 2, uv, p), invalid_input);             // 16 points for 12
   EXPECT_THROW(bezier_patch<double>(c.topRows(4), 0, 3, uv, p), invalid_input);  // degree 0
   EXPECT_THROW(bezier_patch<double>(Points::Zero(42 * 42, 3), 41, 41, uv, p), invalid_input);
   Params nan = uv;

@@ -13,8 +13,7 @@ namespace {
 
 struct Frame {
   Points p, du, dv, duv, n;
-  explicit Frame(Eigen::Index count)
-      : p(count, 3), du(count, 3), dv(count, 3), duv(count, 3), n(count, 3) {}
+  explicit Frame(Eigen::Index count) : p(count, 3), du(count, 3), dv(count, 3), duv(count, 3), n(count, 3) {}
 };
 
 Frame bilinear(const Points& corners, const Params& uv) {
@@ -59,7 +58,8 @@ TEST(bilinear_patch, matches_the_notes_formula_and_its_derivatives) {
     EXPECT_EQ(positions_only, f.p);
     for (int k = 0; k < uv.rows(); ++k) {
       const double u = uv(k, 0), v = uv(k, 1);
-      const Eigen::RowVector3d p = p00 * (1 - v) * (1 - u) + p01 * v * (1 - u) + p10 * (1 - v) * u + p11 * v * u;
+      const Eigen::RowVector3d p =
+          p00 * (1 - v) * (1 - u) + p01 * v * (1 - u) + p10 * (1 - v) * u + p11 * v * u;
       EXPECT_LT((f.p.row(k) - p).norm(), 1e-14);
       EXPECT_LT((f.du.row(k) - ((1 - v) * (p10 - p00) + v * (p11 - p01))).norm(), 1e-14);
       EXPECT_LT((f.dv.row(k) - ((1 - u) * (p01 - p00) + u * (p11 - p10))).norm(), 1e-14);
@@ -81,7 +81,7 @@ TEST(bilinear_patch, equals_the_bicubic_of_its_degree_elevated_grid) {
   for (int trial = 0; trial < 20; ++trial) {
     const Points c = random_points(gen, 4);
     // Elevate u (rows) 1 -> 2 -> 3, then v the same way on the transposed grid.
-    Points g = elevate_rows(elevate_rows(c, 1, 2), 2, 2);               // 4 x 2
+    Points g = elevate_rows(elevate_rows(c, 1, 2), 2, 2);                                       // 4 x 2
     g = transpose_grid(elevate_rows(elevate_rows(transpose_grid(g, 4, 2), 1, 4), 2, 4), 4, 4);  // 4 x 4
     const Params uv = random_params(gen, 100);
     const Frame f = bilinear(c, uv);

@@ -2,7 +2,6 @@
 // Helpers shared by the slerp, quaternion spline and patch tests.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <random>
 
 namespace marionette::testing {

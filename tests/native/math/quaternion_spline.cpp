@@ -71,7 +71,7 @@ TEST(quaternion_spline, interpolates_sign_continuous_keys) {
     const Quaternions Q = at(s, k.t);
     for (int i = 0; i < k.q.rows(); ++i) {
       EXPECT_NEAR(std::abs(Q.row(i).dot(k.q.row(i))), 1.0, 1e-13);  // the same rotation
-      EXPECT_LT((Q.row(i) - s.keys().row(i)).norm(), 1e-13);          // the stored sign
+      EXPECT_LT((Q.row(i) - s.keys().row(i)).norm(), 1e-13);        // the stored sign
       if (i) EXPECT_GE(s.keys().row(i).dot(s.keys().row(i - 1)), 0.0);
     }
     // Dense samples never jump between q and -q.
@@ -111,10 +111,12 @@ TEST(quaternion_spline, c1_at_keys) {
       EXPECT_LT((omega(s, k.t(i)) - left).norm(), 1e-4 * (1.0 + left.norm()));
       // The same measurement on piecewise slerp (C0 only) shows the jump it is there to catch.
       const Eigen::Quaterniond q = row_quaternion(s.keys(), i);
-      const Eigen::Quaterniond before = row_quaternion(s.keys(), i - 1), after = row_quaternion(s.keys(), i + 1);
-      piecewise_slerp_jump = std::max(piecewise_slerp_jump,
-          (rotation_vector(q * before.conjugate()) / (k.t(i) - k.t(i - 1)) -
-           rotation_vector(after * q.conjugate()) / (k.t(i + 1) - k.t(i))).norm());
+      const Eigen::Quaterniond before = row_quaternion(s.keys(), i - 1),
+                               after = row_quaternion(s.keys(), i + 1);
+      piecewise_slerp_jump =
+          std::max(piecewise_slerp_jump, (rotation_vector(q * before.conjugate()) / (k.t(i) - k.t(i - 1)) -
+                                          rotation_vector(after * q.conjugate()) / (k.t(i + 1) - k.t(i)))
+                                             .norm());
     }
   }
   EXPECT_GT(piecewise_slerp_jump, 0.1);
@@ -161,13 +163,15 @@ TEST(quaternion_spline, uniform_rotation_for_any_key_times) {
     const Eigen::Vector3d axis = random_unit_vector(gen);
     const double rate = 2.5 / 2.0;  // rad per unit time: at most 2.5 rad per gap of <= 2
     Quaternions q(6, 4);
-    for (int i = 0; i < 6; ++i) q.row(i) = quaternion_row(q0 * Eigen::Quaterniond(Eigen::AngleAxisd(rate * k.t(i), axis)));
+    for (int i = 0; i < 6; ++i)
+      q.row(i) = quaternion_row(q0 * Eigen::Quaterniond(Eigen::AngleAxisd(rate * k.t(i), axis)));
     const Spline s(q, k.t);
     const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(101, k.t(0), k.t(5));
     const Quaternions Q = at(s, t);
     for (int n = 0; n < t.size(); ++n) {
       const Eigen::Quaterniond want = q0 * Eigen::Quaterniond(Eigen::AngleAxisd(rate * t(n), axis));
-      EXPECT_LT(std::min((Q.row(n) - quaternion_row(want)).norm(), (Q.row(n) + quaternion_row(want)).norm()), 1e-12);
+      EXPECT_LT(std::min((Q.row(n) - quaternion_row(want)).norm(), (Q.row(n) + quaternion_row(want)).norm()),
+                1e-12);
       EXPECT_LT((omega(s, t(n)) - rate * (q0 * axis)).norm(), 1e-12);
     }
   }

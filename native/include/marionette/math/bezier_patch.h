@@ -20,28 +20,29 @@
 
 namespace marionette {
 
+// #P by 3 points (control points, positions, derivatives, normals), one per row.
+template <typename T>
+using PatchPoints = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
+// #P by 2 parameters (u, v), one per row.
+template <typename T>
+using PatchParams = Eigen::Matrix<T, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
 // Positions only.
 //   control  (m+1)(n+1) by 3 control points; row i (n+1) + j holds b_ij (i along u)
 //   m, n     degrees in u and v, 1..bezier_max_degree (40)
 //   UV       #P by 2 parameters (u, v)
 //   P        #P by 3 positions (sized by the caller)
 template <typename T>
-void bezier_patch(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>>& control,
-                  int m, int n,
-                  const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 2, Eigen::RowMajor>>& UV,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> P);
+void bezier_patch(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
+                  const Eigen::Ref<const PatchParams<T>>& UV, Eigen::Ref<PatchPoints<T>> P);
 
 // Positions, first derivatives, twist and unit normal.
 //   Du, Dv, Duv  #P by 3 df/du, df/dv and d2f/dudv (sized by the caller)
 //   N            #P by 3 unit normals, or zero rows where undefined (see above)
 template <typename T>
-void bezier_patch(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>>& control,
-                  int m, int n,
-                  const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 2, Eigen::RowMajor>>& UV,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> P,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> Du,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> Dv,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> Duv,
-                  Eigen::Ref<Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>> N);
+void bezier_patch(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
+                  const Eigen::Ref<const PatchParams<T>>& UV, Eigen::Ref<PatchPoints<T>> P,
+                  Eigen::Ref<PatchPoints<T>> Du, Eigen::Ref<PatchPoints<T>> Dv,
+                  Eigen::Ref<PatchPoints<T>> Duv, Eigen::Ref<PatchPoints<T>> N);
 
 }  // namespace marionette

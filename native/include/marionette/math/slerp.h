@@ -21,9 +21,8 @@ inline constexpr double unit_quaternion_tolerance = 1e-4;
 // unit norm within unit_quaternion_tolerance.
 //   Q  #Q by 4 quaternions (w, x, y, z)
 template <typename T>
-void require_unit_quaternions(
-    const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 4, Eigen::RowMajor>>& Q,
-    const std::string& what);
+void require_unit_quaternions(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 4, Eigen::RowMajor>>& Q,
+                              const std::string& what);
 
 // Slerp(a, b, u) = a sin((1-u) Omega) / sin Omega + b sin(u Omega) / sin Omega.
 // Each input has either #N rows or a single row, which is used for every output row.
