@@ -26,8 +26,9 @@
 //   unaffected    c = x, w = 1 inside and 0 outside (falloff is ignored); the
 //                 result jumps at the box faces unless the boundary points are unmoved.
 //   clamped       c = clamp(x, 0, 1) (the closest point of the box), w = f. The
-//                 displacement is continuous across the faces; with falloff == 0
-//                 this is what Blender's KEY_LINEAR lattice does outside.
+//                 displacement is continuous across the faces. Blender's lattice
+//                 clamps like this (no falloff): a 2x2x2 KEY_LINEAR lattice gives
+//                 exactly this result everywhere (tests/blender/ffd_kernel).
 //   extrapolated  c = x (the polynomial continued outside the box), w = f.
 //                 Grows like dist^degree: use a falloff for high degrees.
 //
