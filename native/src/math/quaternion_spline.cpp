@@ -27,7 +27,7 @@ template <typename T>
 Vector3<T> log_unit(const Eigen::Quaternion<T>& q) {
   const T sine = q.vec().norm();
   if (sine == T(0))  // q = +-1: for -1 any axis will do
-    return q.w() >= T(0) ? Vector3<T>::Zero() : Vector3<T>(T(M_PI), T(0), T(0));
+    return q.w() >= T(0) ? Vector3<T>::Zero() : Vector3<T>(T(EIGEN_PI), T(0), T(0));
   return q.vec() * (std::atan2(sine, q.w()) / sine);
 }
 
