@@ -29,7 +29,7 @@ def bend_with_ffd(limb):
     z0, z1 = zs[0], zs[-1]
     for p in lat.data.points:
         t = (p.co.z - z0) / (z1 - z0)          # 0 at the shoulder, 1 at the hand
-        angle = math.radians(70) * max(0.0, t - 0.35) / 0.65
+        angle = math.radians(55) * max(0.0, t - 0.35) / 0.65
         c, s = math.cos(angle), math.sin(angle)
         pivot_z = z0 + 0.35 * (z1 - z0)
         y, z = p.co.y, p.co.z - pivot_z
@@ -53,6 +53,9 @@ def render(scene, path):
     world = scene.world or bpy.data.worlds.new("World")
     scene.world = world
     world.color = (0.05, 0.06, 0.08)
+    for mat in bpy.data.materials:  # Cycles reads node materials: give each its viewport colour
+        mat.use_nodes = True
+        mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = mat.diffuse_color
     bpy.ops.render.render(write_still=True)
 
 

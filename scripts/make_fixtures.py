@@ -134,7 +134,13 @@ def build_limb(path):
     mat.diffuse_color = (0.8, 0.45, 0.3, 1.0)
     limb.data.materials.append(mat)
     bpy.ops.object.shade_smooth()
-    _camera_and_light(scene, Vector((4.8, -4.8, 2.4)), Vector((0, 0, 1.0)))
+    floor_mesh = bpy.data.meshes.new("Floor")
+    floor_mesh.from_pydata([(-4, -4, 0), (4, -4, 0), (4, 4, 0), (-4, 4, 0)], [], [(0, 1, 2, 3)])
+    floor = _link(bpy.data.objects.new("Floor", floor_mesh))
+    floor_mat = bpy.data.materials.new("Floor")
+    floor_mat.diffuse_color = (0.35, 0.37, 0.4, 1.0)
+    floor.data.materials.append(floor_mat)
+    _camera_and_light(scene, Vector((5.2, -1.6, 1.6)), Vector((0, 0.35, 0.95)))
     scene.render.resolution_x, scene.render.resolution_y = 320, 240
     bpy.ops.wm.save_as_mainfile(filepath=path, compress=True)
 
