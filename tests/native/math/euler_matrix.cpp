@@ -211,15 +211,29 @@ TEST(rotations_euler_matrix, batches_match_the_single_item_functions) {
     matrix_to_euler<double>(R, order, EulerSolution::both, both);
     matrix_to_euler<double>(R, order, EulerSolution::first, first);
     matrix_to_euler<double>(R, order, EulerSolution::second, second);
+    // The batch runs its trigonometry vectorised (rotation_trig.h): equal to a few ulp.
     for (int n = 0; n < count; n += 97) {
       const Vec3<double> e = angles.row(n).transpose();
-      EXPECT_EQ(matrix_of_row(R, n), euler_to_matrix(e, order));
+      EXPECT_LT(max_abs_difference(matrix_of_row(R, n), euler_to_matrix(e, order)), 1e-15);
       const Vec3<double> f = matrix_to_euler(matrix_of_row(R, n), order);
-      EXPECT_EQ(Vec3<double>(first.row(n).transpose()), f);
-      EXPECT_EQ(Vec3<double>(second.row(n).transpose()), other_euler_solution(f, order));
+      const Vec3<double> g = other_euler_solution(f, order);
+      for (int m = 0; m < 3; ++m) {
+        EXPECT_LT(angle_distance(first(n, m), f(m)), 2e-15);
+        EXPECT_LT(angle_distance(second(n, m), g(m)), 2e-15);
+      }
       EXPECT_EQ(both.row(n).head<3>(), first.row(n));
       EXPECT_EQ(both.row(n).tail<3>(), second.row(n));
     }
+  }
+  // float32 batches carry the angles in double through the trigonometry
+  RotationRows<float> anglesf = RotationRows<double>::Random(5000, 3).cast<float>() * 3, Rf(5000, 9), back(5000, 3);
+  euler_to_matrix<float>(anglesf, EulerOrder::YXZ, Rf);
+  matrix_to_euler<float>(Rf, EulerOrder::YXZ, EulerSolution::first, back);
+  for (int n = 0; n < 5000; n += 7) {
+    const Vec3<float> e = anglesf.row(n).transpose();
+    EXPECT_LT(max_abs_difference(matrix_of_row(Rf, n), euler_to_matrix(e, EulerOrder::YXZ)), 2e-7);
+    EXPECT_LT(max_abs_difference(euler_to_matrix(Vec3<float>(back.row(n).transpose()), EulerOrder::YXZ),
+                                 matrix_of_row(Rf, n)), 2e-6);
   }
 }
 

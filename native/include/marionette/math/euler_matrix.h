@@ -15,6 +15,9 @@
 // its own (Shoemake; M. Day, "Converting a rotation matrix to Euler angles and
 // back"), so R is reproduced to rounding even within 1e-7 of the lock, where e_i
 // and e_k separately are ill-conditioned.
+//
+// The batch kernels run the same formulas with vectorised sin/cos and atan2
+// (rotation_trig.h): they agree with the single-item functions to a few ulp.
 #include <Eigen/Core>
 
 #include <cmath>
@@ -24,19 +27,17 @@
 
 namespace marionette {
 
-// The rotation matrix of one set of Euler angles.
-//   angles  3 angles about X, Y, Z (radians)
-template <typename D>
-Mat3<typename D::Scalar> euler_to_matrix(const Eigen::MatrixBase<D>& angles, EulerOrder order) {
-  using T = typename D::Scalar;
+// The matrix R_k R_j R_i from the cosines c and sines s of the angles about
+// X, Y, Z (the single and the batch kernels share it).
+template <typename T>
+Mat3<T> euler_matrix_from_sincos(const Vec3<T>& c, const Vec3<T>& s, EulerOrder order) {
   const EulerAxes a = euler_axes(order);
   // An odd order is the even formula with every angle negated: its axes (i, j, k)
   // form a left-handed triple, in which each rotation turns the other way.
-  const T s = a.odd ? T(-1) : T(1);
-  const T ti = s * angles(a.i), tj = s * angles(a.j), tk = s * angles(a.k);
-  const T ci = std::cos(ti), si = std::sin(ti);
-  const T cj = std::cos(tj), sj = std::sin(tj);
-  const T ck = std::cos(tk), sk = std::sin(tk);
+  const T sign = a.odd ? T(-1) : T(1);
+  const T ci = c(a.i), si = sign * s(a.i);
+  const T cj = c(a.j), sj = sign * s(a.j);
+  const T ck = c(a.k), sk = sign * s(a.k);
   Mat3<T> R;
   R(a.i, a.i) = cj * ck;
   R(a.i, a.j) = sj * si * ck - ci * sk;
@@ -50,28 +51,68 @@ Mat3<typename D::Scalar> euler_to_matrix(const Eigen::MatrixBase<D>& angles, Eul
   return R;
 }
 
+// The rotation matrix of one set of Euler angles.
+//   angles  3 angles about X, Y, Z (radians)
+template <typename D>
+Mat3<typename D::Scalar> euler_to_matrix(const Eigen::MatrixBase<D>& angles, EulerOrder order) {
+  using T = typename D::Scalar;
+  Vec3<T> c, s;
+  for (int m = 0; m < 3; ++m) {
+    c(m) = std::cos(angles(m));
+    s(m) = std::sin(angles(m));
+  }
+  return euler_matrix_from_sincos(c, s, order);
+}
+
+// The first Euler solution of R as three atan2 problems: row r holds (y, x) with
+// atan2(y, x) the angle about the order's first, middle and last axis (for an
+// odd order, negated). Split out so that the batch kernel can run the atan2s
+// vectorised; euler_from_atan2 turns the results into angles.
+//   R          3 by 3 rotation matrix (not checked here)
+//   lock_last  the last angle e_k to use at gimbal lock
+template <typename D>
+Eigen::Matrix<typename D::Scalar, 3, 2> euler_atan2_arguments(const Eigen::MatrixBase<D>& R, EulerOrder order,
+                                                              typename D::Scalar lock_last = 0) {
+  using T = typename D::Scalar;
+  const EulerAxes a = euler_axes(order);
+  // |cos e_j| from the column of the first axis, whose k-row entry is -+sin e_j.
+  const T cj = std::sqrt(R(a.i, a.i) * R(a.i, a.i) + R(a.j, a.i) * R(a.j, a.i));
+  // (sin e_k, cos e_k), up to the positive factor cj away from the lock.
+  T yk = R(a.j, a.i), xk = R(a.i, a.i);
+  if (!(cj > gimbal_tolerance<T>())) {
+    const T tk = (a.odd ? T(-1) : T(1)) * T(std::remainder(lock_last, 2 * pi_v<T>));
+    yk = std::sin(tk);
+    xk = std::cos(tk);
+  }
+  Eigen::Matrix<T, 3, 2> args;
+  // Undo R_k(e_k): row j of R_k(-e_k) R = R_j R_i holds (0, cos e_i, -sin e_i) in (i, j, k).
+  args << yk * R(a.i, a.k) - xk * R(a.j, a.k), xk * R(a.j, a.j) - yk * R(a.i, a.j),
+          -R(a.k, a.i), cj,
+          yk, xk;
+  return args;
+}
+
+// The Euler angles (about X, Y, Z) from the atan2s of euler_atan2_arguments.
+template <typename T>
+Vec3<T> euler_from_atan2(T first, T middle, T last, EulerOrder order) {
+  const EulerAxes a = euler_axes(order);
+  const T s = a.odd ? T(-1) : T(1);
+  Vec3<T> e;
+  e(a.i) = wrap_angle(s * first);
+  e(a.j) = s * middle;
+  e(a.k) = wrap_angle(s * last);
+  return e;
+}
+
 // The first Euler solution of rotation R (middle angle in [-pi/2, pi/2]).
 //   R          3 by 3 rotation matrix (not checked here)
 //   lock_last  the last angle e_k to use at gimbal lock
 template <typename D>
 Vec3<typename D::Scalar> matrix_to_euler(const Eigen::MatrixBase<D>& R, EulerOrder order,
                                          typename D::Scalar lock_last = 0) {
-  using T = typename D::Scalar;
-  const EulerAxes a = euler_axes(order);
-  const T s = a.odd ? T(-1) : T(1);
-  // |cos e_j| from the column of the first axis, whose j-row entry is sin e_j.
-  const T cj = std::sqrt(R(a.i, a.i) * R(a.i, a.i) + R(a.j, a.i) * R(a.j, a.i));
-  const T tk = cj > gimbal_tolerance<T>() ? std::atan2(R(a.j, a.i), R(a.i, a.i))
-                                          : s * std::remainder(lock_last, 2 * pi_v<T>);
-  const T tj = std::atan2(-R(a.k, a.i), cj);
-  // Undo R_k(tk): row j of R_k(-tk) R = R_j R_i holds (0, cos e_i, -sin e_i) in (i, j, k).
-  const T ck = std::cos(tk), sk = std::sin(tk);
-  const T ti = std::atan2(sk * R(a.i, a.k) - ck * R(a.j, a.k), ck * R(a.j, a.j) - sk * R(a.i, a.j));
-  Vec3<T> e;
-  e(a.i) = wrap_angle(s * ti);
-  e(a.j) = s * tj;
-  e(a.k) = wrap_angle(s * tk);
-  return e;
+  const auto args = euler_atan2_arguments(R, order, lock_last);
+  return euler_from_atan2(std::atan2(args(0, 0), args(0, 1)), std::atan2(args(1, 0), args(1, 1)),
+                          std::atan2(args(2, 0), args(2, 1)), order);
 }
 
 // The other solution of the same matrix: (e_i + pi, pi - e_j, e_k + pi), wrapped.

@@ -26,30 +26,30 @@ Mat3<typename D::Scalar> quat_to_matrix(const Eigen::MatrixBase<D>& q) {
 }
 
 // The unit quaternion of a rotation matrix, with w >= 0 (of q and -q, which are
-// the same rotation). Four branches: the trace when it is positive (then
-// 4 w^2 = 1 + trace > 1), else the largest diagonal entry, so that the divisor
-// S (4 times the largest component) is never small. The result is normalised,
-// which absorbs a slightly non-orthonormal R.
+// the same rotation). The course notes' four branches, branch-free: every entry
+// of K = 4 q q^T is linear in R (K_ww = 1 + tr, K_xx = 1 + 2 R00 - tr, K_wx =
+// R21 - R12, K_xy = R01 + R10, ...), so the row of K with the largest diagonal
+// (Shepperd's choice, never below 1) is q scaled by 4 q_p: normalising it gives
+// q with no small divisor near any angle. The normalisation also absorbs a
+// slightly non-orthonormal R.
 //   R  3 by 3 rotation matrix (not checked here)
 template <typename D>
 Quat<typename D::Scalar> matrix_to_quat(const Eigen::MatrixBase<D>& R) {
   using T = typename D::Scalar;
   const T trace = R(0, 0) + R(1, 1) + R(2, 2);
-  Quat<T> q;
-  if (trace > 0) {
-    const T S = 2 * std::sqrt(trace + 1);  // 4 w
-    q << S / 4, (R(2, 1) - R(1, 2)) / S, (R(0, 2) - R(2, 0)) / S, (R(1, 0) - R(0, 1)) / S;
-  } else if (R(0, 0) > R(1, 1) && R(0, 0) > R(2, 2)) {
-    const T S = 2 * std::sqrt(1 + R(0, 0) - R(1, 1) - R(2, 2));  // 4 x
-    q << (R(2, 1) - R(1, 2)) / S, S / 4, (R(0, 1) + R(1, 0)) / S, (R(0, 2) + R(2, 0)) / S;
-  } else if (R(1, 1) > R(2, 2)) {
-    const T S = 2 * std::sqrt(1 + R(1, 1) - R(0, 0) - R(2, 2));  // 4 y
-    q << (R(0, 2) - R(2, 0)) / S, (R(0, 1) + R(1, 0)) / S, S / 4, (R(1, 2) + R(2, 1)) / S;
-  } else {
-    const T S = 2 * std::sqrt(1 + R(2, 2) - R(0, 0) - R(1, 1));  // 4 z
-    q << (R(1, 0) - R(0, 1)) / S, (R(0, 2) + R(2, 0)) / S, (R(1, 2) + R(2, 1)) / S, S / 4;
-  }
-  return (q(0) < 0 ? -q : q) / q.norm();
+  const T ww = 1 + trace, xx = 1 + 2 * R(0, 0) - trace, yy = 1 + 2 * R(1, 1) - trace, zz = 1 + 2 * R(2, 2) - trace;
+  const T wx = R(2, 1) - R(1, 2), wy = R(0, 2) - R(2, 0), wz = R(1, 0) - R(0, 1);
+  const T xy = R(0, 1) + R(1, 0), xz = R(0, 2) + R(2, 0), yz = R(1, 2) + R(2, 1);
+  const bool w_max = ww >= xx && ww >= yy && ww >= zz;
+  const bool x_max = !w_max && xx >= yy && xx >= zz;
+  const bool y_max = !w_max && !x_max && yy >= zz;
+  Quat<T> row;  // selects, not branches: the choice is unpredictable for random rotations
+  row(0) = w_max ? ww : x_max ? wx : y_max ? wy : wz;
+  row(1) = w_max ? wx : x_max ? xx : y_max ? xy : xz;
+  row(2) = w_max ? wy : x_max ? xy : y_max ? yy : yz;
+  row(3) = w_max ? wz : x_max ? xz : y_max ? yz : zz;
+  const T scale = (row(0) < 0 ? T(-1) : T(1)) / row.norm();
+  return row * scale;
 }
 
 // ---- batches (validated) ------------------------------------------------------

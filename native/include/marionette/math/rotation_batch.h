@@ -4,6 +4,7 @@
 // cannot leave an OpenMP region), and the validate-compute-store pattern.
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 
@@ -15,13 +16,14 @@ namespace marionette {
 // Batches larger than this run on every core.
 constexpr std::ptrdiff_t rotation_parallel_threshold = 20000;
 
-// Run item(n) for n in [0, count), in parallel for large counts. item returns
-// false for invalid input and must not throw. Returns the first invalid n, or -1.
+// Run item(n) for n in [0, count), in parallel when count * items_each (the
+// rotations item(n) handles) is large. item returns false for invalid input and
+// must not throw. Returns the first invalid n, or -1.
 template <typename F>
-std::ptrdiff_t for_each_rotation(std::ptrdiff_t count, F&& item) {
+std::ptrdiff_t for_each_rotation(std::ptrdiff_t count, F&& item, std::ptrdiff_t items_each = 1) {
   std::ptrdiff_t first_bad = count;
 #pragma omp parallel for schedule(static) reduction(min : first_bad) \
-    if (count > rotation_parallel_threshold)
+    if (count * items_each > rotation_parallel_threshold)
   for (std::ptrdiff_t n = 0; n < count; ++n)
     if (!item(n) && n < first_bad) first_bad = n;
   return first_bad == count ? -1 : first_bad;
@@ -60,6 +62,36 @@ void for_each_valid(const char* name, const char* what, const Eigen::Ref<const R
     return true;
   });
   if (bad >= 0) reject_input<Kind>(what, bad, item<In::rows, In::cols>(in, bad));
+}
+
+// Items per chunk of the kernels that run their trigonometry vectorised
+// (rotation_trig.h) over a chunk at a time.
+constexpr std::ptrdiff_t rotation_chunk = 128;
+
+// for_each_valid in chunks of rotation_chunk items: each chunk gets a fresh
+// Scratch (its buffers, on the stack of the thread that runs it), then
+// gather(scratch, t, in[n0 + t]) for its items t = 0..m-1, then
+// finish(scratch, n0, m). Throws for the first invalid item (after the loop).
+template <RotationInput Kind, typename In, typename Scratch, typename T, typename Gather, typename Finish>
+void for_each_valid_chunk(const char* name, const char* what, const Eigen::Ref<const RotationRows<T>>& in,
+                          Gather&& gather, Finish&& finish) {
+  require_batch_shape((std::string(name) + ": " + what).c_str(), in.rows(), in.cols(), -1, In::size);
+  const std::ptrdiff_t count = in.rows(), chunks = (count + rotation_chunk - 1) / rotation_chunk;
+  const auto bad = for_each_rotation(chunks, [&](std::ptrdiff_t chunk) {
+    const std::ptrdiff_t n0 = chunk * rotation_chunk, m = std::min(rotation_chunk, count - n0);
+    Scratch scratch;  // uninitialised: gather fills what finish reads
+    for (std::ptrdiff_t t = 0; t < m; ++t) {
+      const auto x = item<In::rows, In::cols>(in, n0 + t);
+      if (!valid_input<Kind>(x)) return false;
+      gather(scratch, t, x);
+    }
+    finish(scratch, n0, m);
+    return true;
+  }, rotation_chunk);
+  if (bad < 0) return;
+  for (std::ptrdiff_t n = bad * rotation_chunk;; ++n)
+    if (!valid_input<Kind>(item<In::rows, In::cols>(in, n)))
+      reject_input<Kind>(what, n, item<In::rows, In::cols>(in, n));
 }
 
 // Throw unless an output batch of the kernel `name` is #rows by cols.

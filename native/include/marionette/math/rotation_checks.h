@@ -2,7 +2,7 @@
 // Validity tests of rotation inputs, and the messages that reject bad input
 // (as marionette::invalid_input, which Python sees as ValueError).
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include <Eigen/Geometry>  // cross
 
 #include <algorithm>
 #include <cstddef>
@@ -20,8 +20,13 @@ typename D::Scalar rotation_defect(const Eigen::MatrixBase<D>& R) {
   using T = typename D::Scalar;
   const Mat3<T> M = R;
   if (!M.allFinite()) return std::numeric_limits<T>::quiet_NaN();
-  const T orthogonality = (M.transpose() * M - Mat3<T>::Identity()).cwiseAbs().maxCoeff();
-  return std::max(orthogonality, std::abs(M.determinant() - T(1)));
+  // R^T R is symmetric: its six distinct entries are the columns' dot products.
+  T orthogonality = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = a; b < 3; ++b)
+      orthogonality = std::max(orthogonality, std::abs(M.col(a).dot(M.col(b)) - T(a == b)));
+  const T det = M.col(0).cross(M.col(1)).dot(M.col(2));
+  return std::max(orthogonality, std::abs(det - T(1)));
 }
 
 // | |q| - 1 |; NaN or inf when q is not finite.
