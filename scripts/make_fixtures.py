@@ -16,6 +16,7 @@ from mathutils import Euler, Matrix, Vector
 
 def _empty_scene():
     bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups beside fixtures
     return bpy.context.scene
 
 
@@ -153,7 +154,6 @@ def main():
     out = os.path.abspath(argv[0] if argv else "blend_fixtures")
     names = argv[1:] or sorted(BUILDERS)
     os.makedirs(out, exist_ok=True)
-    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups beside fixtures
     for name in names:
         path = os.path.join(out, name + ".blend")
         BUILDERS[name](path)
