@@ -1,5 +1,5 @@
 // Bindings for parametric surface patches: bilinear and tensor-product Bezier
-// (marionette/math/bilinear_patch.h, bezier_patch.h).
+// (marionette/math/bezier_patch.h; the bilinear patch is its degree (1, 1) case).
 //
 // uv is (2,) or (N, 2); results are (3,) or (N, 3) to match, in the dtype of
 // the control points (float32 or float64; lists are float64). Bad input raises
@@ -10,7 +10,6 @@
 
 #include "arrays.h"
 #include "marionette/math/bezier_patch.h"
-#include "marionette/math/bilinear_patch.h"
 
 namespace py = pybind11;
 using namespace marionette;
@@ -18,28 +17,29 @@ using py::arg;
 
 namespace {
 
-// Evaluate positions (or, with derivatives, the tuple (position, du, dv, duv,
-// normal)) at uv through positions(UV, P) / frames(UV, P, Du, Dv, Duv, N).
-template <typename T, typename Positions, typename Frames>
-py::object evaluate(const py::handle& uv, bool derivatives, Positions&& positions, Frames&& frames) {
+// Positions at uv, or with derivatives the tuple (position, du, dv, duv, normal).
+template <typename T>
+py::object evaluate(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n, const py::handle& uv,
+                    bool derivatives) {
   const auto b = bind::batch<T>(uv, {2}, "uv");
-  const py::ssize_t n = b.size();
-  const Eigen::Map<const PatchParams<T>> UV(b.array.data(), n, 2);
-  auto out = [&] { return bind::output<T>(n, {3}, b.single); };
-  auto view = [n](py::array_t<T>& a) { return Eigen::Map<PatchPoints<T>>(a.mutable_data(), n, 3); };
+  const py::ssize_t count = b.size();
+  const Eigen::Map<const PatchParams<T>> UV(b.array.data(), count, 2);
+  auto out = [&] { return bind::output<T>(count, {3}, b.single); };
+  auto view = [count](py::array_t<T>& a) { return Eigen::Map<PatchPoints<T>>(a.mutable_data(), count, 3); };
   auto p = out();
   if (!derivatives) {
-    py::gil_scoped_release release;
-    positions(UV, view(p));
-  } else {
-    auto du = out(), dv = out(), duv = out(), normal = out();
     {
       py::gil_scoped_release release;
-      frames(UV, view(p), view(du), view(dv), view(duv), view(normal));
+      bezier_patch<T>(control, m, n, UV, view(p));
     }
-    return py::make_tuple(p, du, dv, duv, normal);
+    return std::move(p);
   }
-  return std::move(p);
+  auto du = out(), dv = out(), duv = out(), normal = out();
+  {
+    py::gil_scoped_release release;
+    bezier_patch<T>(control, m, n, UV, view(p), view(du), view(dv), view(duv), view(normal));
+  }
+  return py::make_tuple(p, du, dv, duv, normal);
 }
 
 py::object bilinear_py(const py::object& corners, const py::object& uv, bool derivatives) {
@@ -50,12 +50,8 @@ py::object bilinear_py(const py::object& corners, const py::object& uv, bool der
     const bool shaped = c.single ? c.array.shape(0) == 4 : c.size() == 2 && c.array.shape(1) == 2;
     if (!shaped)
       throw invalid_input("corners: expected shape (4, 3) or (2, 2, 3), got " + bind::shape_string(c.array));
-    const Eigen::Map<const PatchPoints<T>> C(c.array.data(), 4, 3);
-    return evaluate<T>(
-        uv, derivatives, [&](const auto& UV, auto P) { bilinear_patch<T>(C, UV, P); },
-        [&](const auto& UV, auto P, auto Du, auto Dv, auto Duv, auto N) {
-          bilinear_patch<T>(C, UV, P, Du, Dv, Duv, N);
-        });
+    // The degree (1, 1) Bezier patch, as bilinear_patch.h evaluates it.
+    return evaluate<T>(Eigen::Map<const PatchPoints<T>>(c.array.data(), 4, 3), 1, 1, uv, derivatives);
   });
 }
 
@@ -67,12 +63,8 @@ py::object bezier_py(const py::object& control, const py::object& uv, bool deriv
       throw invalid_input("control: expected one (m+1, n+1, 3) grid, got shape " +
                           bind::shape_string(c.array));
     const int m = int(c.array.shape(0)) - 1, n = int(c.array.shape(1)) - 1;
-    const Eigen::Map<const PatchPoints<T>> C(c.array.data(), (m + 1) * (n + 1), 3);
-    return evaluate<T>(
-        uv, derivatives, [&](const auto& UV, auto P) { bezier_patch<T>(C, m, n, UV, P); },
-        [&](const auto& UV, auto P, auto Du, auto Dv, auto Duv, auto N) {
-          bezier_patch<T>(C, m, n, UV, P, Du, Dv, Duv, N);
-        });
+    return evaluate<T>(Eigen::Map<const PatchPoints<T>>(c.array.data(), (m + 1) * (n + 1), 3), m, n, uv,
+                       derivatives);
   });
 }
 
