@@ -33,13 +33,51 @@ py::ssize_t item_size(const Shape& item) {
   return size;
 }
 
-// A new (n, *item) array (or `item` alone when single) and its #n by size rows.
+std::string shape_text(const Shape& shape) {
+  std::string text = "(";
+  for (size_t d = 0; d < shape.size(); ++d) text += (d ? ", " : "") + std::to_string(shape[d]);
+  return text + (shape.size() == 1 ? ",)" : ")");
+}
+
+bool overlaps(const py::array& a, const py::array& b) {
+  const auto* a0 = static_cast<const char*>(a.data());
+  const auto* b0 = static_cast<const char*>(b.data());
+  return a.nbytes() && b.nbytes() && a0 < b0 + b.nbytes() && b0 < a0 + a.nbytes();
+}
+
+// The result: a new (n, *item) array (`item` alone when single), or the caller's
+// `out` once it is checked to be exactly that: dtype, shape, C-contiguous,
+// writeable, and sharing no memory with an input unless it is that input
+// itself, of the result's shape (every kernel reads an item before writing it).
 template <typename T>
 struct Output {
   py::array_t<T> array;
   bind::RowsMap<T> rows;
-  Output(py::ssize_t n, const Shape& item, bool single)
-      : array(bind::output<T>(n, item, single)), rows(array.mutable_data(), n, item_size(item)) {}
+  Output(py::ssize_t n, const Shape& item, bool single, const py::handle& out = py::none(),
+         std::initializer_list<const py::array*> inputs = {})
+      : array(make(n, item, single, out, inputs)), rows(array.mutable_data(), n, item_size(item)) {}
+
+  static py::array_t<T> make(py::ssize_t n, const Shape& item, bool single, const py::handle& out,
+                             std::initializer_list<const py::array*> inputs) {
+    using marionette::require;
+    if (out.is_none()) return bind::output<T>(n, item, single);
+    require(py::isinstance<py::array>(out), "out: expected a numpy array or None");
+    auto given = py::reinterpret_borrow<py::array>(out);
+    require(given.dtype().is(py::dtype::of<T>()), std::string("out: expected dtype ") +
+                                                      (sizeof(T) == 4 ? "float32" : "float64") + ", got " +
+                                                      std::string(py::str(given.dtype())));
+    require(given.flags() & py::array::c_style, "out: must be C-contiguous");
+    require(given.writeable(), "out: must be writeable");
+    Shape want = item;
+    if (!single) want.insert(want.begin(), n);
+    const Shape got(given.shape(), given.shape() + given.ndim());
+    require(got == want, "out: expected shape " + shape_text(want) + ", got " + shape_text(got));
+    for (const py::array* input : inputs)
+      require(!overlaps(given, *input) ||
+                  (given.data() == input->data() && Shape(input->shape(), input->shape() + input->ndim()) == want),
+              "out: shares memory with an input (only an input of the result's own shape may be overwritten)");
+    return py::reinterpret_borrow<py::array_t<T>>(given);
+  }
 };
 
 // float32 when the first input is a float32 array and the second is too or is
@@ -55,11 +93,11 @@ py::object dispatch2(const py::handle& a, const char* name_a, const py::handle& 
 // Finiteness is checked by the kernels themselves, fused into their loop.
 template <typename K>
 py::object unary(const py::handle& in, const char* name, std::initializer_list<py::ssize_t> in_item,
-                 const Shape& out_item, K&& kernel) {
+                 const Shape& out_item, const py::handle& given, K&& kernel) {
   return bind::dispatch(in, name, [&](auto tag) -> py::object {
     using T = decltype(tag);
     auto b = bind::batch<T>(in, in_item, name, false);
-    Output<T> out(b.size(), out_item, b.single);
+    Output<T> out(b.size(), out_item, b.single, given, {&b.array});
     {
       py::gil_scoped_release release;
       kernel(tag, b.rows, out.rows);
@@ -72,7 +110,7 @@ py::object unary(const py::handle& in, const char* name, std::initializer_list<p
 template <typename K>
 py::object binary(const py::handle& a, const char* name_a, std::initializer_list<py::ssize_t> a_item,
                   const py::handle& b, const char* name_b, std::initializer_list<py::ssize_t> b_item,
-                  const Shape& out_item, const char* name, K&& kernel) {
+                  const Shape& out_item, const char* name, const py::handle& given, K&& kernel) {
   return dispatch2(a, name_a, b, name_b, [&](auto tag) -> py::object {
     using T = decltype(tag);
     auto ba = bind::batch<T>(a, a_item, name_a, false);
@@ -83,7 +121,7 @@ py::object binary(const py::handle& a, const char* name_a, std::initializer_list
     if (!b_items) throw marionette::invalid_input(std::string(name_b) + ": expected a number or an array");
     auto bb = bind::batch<T>(b_items, b_item, name_b, false);
     const auto n = marionette::broadcast_rows(name, ba.size(), bb.size());
-    Output<T> out(n, out_item, ba.single && bb.single);
+    Output<T> out(n, out_item, ba.single && bb.single, given, {&ba.array, &bb.array});
     {
       py::gil_scoped_release release;
       kernel(tag, ba.rows, bb.rows, out.rows);
@@ -117,28 +155,29 @@ void bind_rotations(py::module_& m) {
   m.attr("euler_orders") = py::make_tuple("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX");
 
   // ---- Euler angles ----
-  m.def("euler_to_matrix", [](const py::object& angles, const std::string& order) {
+  m.def("euler_to_matrix", [](const py::object& angles, const std::string& order, const py::object& out) {
     const EulerOrder o = euler_order(order);
-    return unary(angles, "angles", {3}, {3, 3}, [o](auto tag, const auto& e, auto& R) {
+    return unary(angles, "angles", {3}, {3, 3}, out, [o](auto tag, const auto& e, auto& R) {
       euler_to_matrix<decltype(tag)>(e, o, R);
     });
-  }, "angles"_a, "order"_a = "XYZ", R"doc(
+  }, "angles"_a, "order"_a = "XYZ", "out"_a = py::none(), R"doc(
 Rotation matrices of Euler angles, as mathutils.Euler(angles, order).to_matrix().
 
 angles: (3,) or (N, 3) radians, always (about X, about Y, about Z) whatever the order.
 order:  'XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY' or 'ZYX': the first letter turns first,
         about the fixed axes, so 'XYZ' is R = Rz @ Ry @ Rx.
 Returns (3, 3) or (N, 3, 3), the dtype of angles (float32 or float64).
-Raises ValueError for an unknown order, a wrong shape or NaN/inf angles.)doc");
+Raises ValueError for an unknown order, a wrong shape or NaN/inf angles.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("matrix_to_euler", [](const py::object& matrix, const std::string& order, int solution) {
+  m.def("matrix_to_euler", [](const py::object& matrix, const std::string& order, int solution, const py::object& out) {
     const EulerOrder o = euler_order(order);
     require(solution == 0 || solution == 1, "solution must be 0 or 1, got " + std::to_string(solution));
     const EulerSolution s = solution == 0 ? EulerSolution::first : EulerSolution::second;
-    return unary(matrix, "matrix", {3, 3}, {3}, [o, s](auto tag, const auto& R, auto& e) {
+    return unary(matrix, "matrix", {3, 3}, {3}, out, [o, s](auto tag, const auto& R, auto& e) {
       matrix_to_euler<decltype(tag)>(R, o, s, e);
     });
-  }, "matrix"_a, "order"_a = "XYZ", "solution"_a = 0, R"doc(
+  }, "matrix"_a, "order"_a = "XYZ", "solution"_a = 0, "out"_a = py::none(), R"doc(
 Euler angles of rotation matrices (the inverse of euler_to_matrix).
 
 matrix:   (3, 3) or (N, 3, 3) rotation matrices (max |R^T R - I| and |det R - 1| at most
@@ -150,16 +189,18 @@ solution: 0: the middle angle (about the order's second axis) in [-pi/2, pi/2];
           axis' angle is 0 and the first takes the rotation, as in mathutils.
           mathutils' Matrix.to_euler(order) returns whichever of the two has the
           smaller sum |angles|: matrix_to_euler_compatible(matrix, (0, 0, 0)).
-Returns (3,) or (N, 3) (about X, Y, Z), the dtype of matrix.)doc");
+Returns (3,) or (N, 3) (about X, Y, Z), the dtype of matrix.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("matrix_to_euler_both", [](const py::object& matrix, const std::string& order) {
+  m.def("matrix_to_euler_both", [](const py::object& matrix, const std::string& order, const py::object& out) {
     const EulerOrder o = euler_order(order);
-    return unary(matrix, "matrix", {3, 3}, {2, 3}, [o](auto tag, const auto& R, auto& e) {
+    return unary(matrix, "matrix", {3, 3}, {2, 3}, out, [o](auto tag, const auto& R, auto& e) {
       matrix_to_euler<decltype(tag)>(R, o, EulerSolution::both, e);
     });
-  }, "matrix"_a, "order"_a = "XYZ", R"doc(
+  }, "matrix"_a, "order"_a = "XYZ", "out"_a = py::none(), R"doc(
 Both Euler solutions of rotation matrices: (2, 3) or (N, 2, 3), [..., 0, :] being
-matrix_to_euler(..., solution=0) and [..., 1, :] solution=1.)doc");
+matrix_to_euler(..., solution=0) and [..., 1, :] solution=1.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
   m.def("matrix_to_euler_compatible", [](const py::object& matrix, const py::object& previous,
                                          const std::string& order, bool sequential) {
@@ -188,16 +229,17 @@ previous, returns the one with the smaller sum |angles - previous|; at gimbal lo
 the last axis keeps previous's angle. Returns (3,) or (N, 3), the dtype of matrix.)doc");
 
   // ---- axis-angle ----
-  m.def("axis_angle_to_matrix", [](const py::object& axis, const py::object& angle) {
+  m.def("axis_angle_to_matrix", [](const py::object& axis, const py::object& angle, const py::object& out) {
     return binary(axis, "axis", {3}, angle, "angle", {}, {3, 3}, "axis_angle_to_matrix",
-                  MARIONETTE_KERNEL(axis_angle_to_matrix));
-  }, "axis"_a, "angle"_a, R"doc(
+                  out, MARIONETTE_KERNEL(axis_angle_to_matrix));
+  }, "axis"_a, "angle"_a, "out"_a = py::none(), R"doc(
 Rotation matrices of axis-angle pairs (Rodrigues), as mathutils.Matrix.Rotation(angle, 3, axis).
 
 axis:  (3,) or (N, 3), any nonzero length (normalised).
 angle: scalar or (N,) radians. One axis or one angle applies to every item of the other.
 Returns (3, 3) or (N, 3, 3), float32 only when axis is float32 (and angle is too or
-is not an array). Raises ValueError for a zero-length axis, NaN or wrong shapes.)doc");
+is not an array). Raises ValueError for a zero-length axis, NaN or wrong shapes.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
   m.def("matrix_to_axis_angle", [](const py::object& matrix) {
     return to_axis_angle(matrix, "matrix", {3, 3}, MARIONETTE_KERNEL(matrix_to_axis_angle));
@@ -208,21 +250,23 @@ symmetric part of R). The identity gives axis (0, 1, 0).
 matrix: (3, 3) or (N, 3, 3) rotation matrices (tolerances as matrix_to_euler).)doc");
 
   // ---- quaternions (w, x, y, z) ----
-  m.def("quat_to_matrix", [](const py::object& q) {
-    return unary(q, "q", {4}, {3, 3}, MARIONETTE_KERNEL(quat_to_matrix));
-  }, "q"_a, R"doc(
+  m.def("quat_to_matrix", [](const py::object& q, const py::object& out) {
+    return unary(q, "q", {4}, {3, 3}, out, MARIONETTE_KERNEL(quat_to_matrix));
+  }, "q"_a, "out"_a = py::none(), R"doc(
 Rotation matrices of unit quaternions, as mathutils.Quaternion(q).to_matrix().
 
 q: (4,) or (N, 4) (w, x, y, z), unit length: | |q| - 1 | at most 1e-4 (float32) or
    1e-5 (float64), else ValueError (call quat_normalize first).
-Returns (3, 3) or (N, 3, 3), the dtype of q.)doc");
+Returns (3, 3) or (N, 3, 3), the dtype of q.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("matrix_to_quat", [](const py::object& matrix) {
-    return unary(matrix, "matrix", {3, 3}, {4}, MARIONETTE_KERNEL(matrix_to_quat));
-  }, "matrix"_a, R"doc(
+  m.def("matrix_to_quat", [](const py::object& matrix, const py::object& out) {
+    return unary(matrix, "matrix", {3, 3}, {4}, out, MARIONETTE_KERNEL(matrix_to_quat));
+  }, "matrix"_a, "out"_a = py::none(), R"doc(
 Unit quaternions (w, x, y, z) of rotation matrices, w >= 0 (q and -q are the same
 rotation; mathutils' Matrix.to_quaternion() may return either).
-matrix: (3, 3) or (N, 3, 3) rotation matrices. Returns (4,) or (N, 4).)doc");
+matrix: (3, 3) or (N, 3, 3) rotation matrices. Returns (4,) or (N, 4).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
   m.def("quat_to_axis_angle", [](const py::object& q) {
     return to_axis_angle(q, "q", {4}, MARIONETTE_KERNEL(quat_to_axis_angle));
@@ -232,65 +276,79 @@ Axis-angle of unit quaternions, as mathutils' Quaternion.to_axis_angle(): return
 that axis_angle_to_quat gives q back, not -q). q = +-1 gives axis (0, 1, 0).
 q: (4,) or (N, 4) unit quaternions.)doc");
 
-  m.def("axis_angle_to_quat", [](const py::object& axis, const py::object& angle) {
+  m.def("axis_angle_to_quat", [](const py::object& axis, const py::object& angle, const py::object& out) {
     return binary(axis, "axis", {3}, angle, "angle", {}, {4}, "axis_angle_to_quat",
-                  MARIONETTE_KERNEL(axis_angle_to_quat));
-  }, "axis"_a, "angle"_a, R"doc(
+                  out, MARIONETTE_KERNEL(axis_angle_to_quat));
+  }, "axis"_a, "angle"_a, "out"_a = py::none(), R"doc(
 Unit quaternions (cos(angle/2), sin(angle/2) axis), as mathutils.Quaternion(axis, angle).
 axis: (3,) or (N, 3), any nonzero length (normalised); angle: scalar or (N,).
-Returns (4,) or (N, 4).)doc");
+Returns (4,) or (N, 4).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("quat_multiply", [](const py::object& a, const py::object& b) {
-    return binary(a, "a", {4}, b, "b", {4}, {4}, "quat_multiply", MARIONETTE_KERNEL(quat_multiply));
-  }, "a"_a, "b"_a, R"doc(
+  m.def("quat_multiply", [](const py::object& a, const py::object& b, const py::object& out) {
+    return binary(a, "a", {4}, b, "b", {4}, {4}, "quat_multiply", out, MARIONETTE_KERNEL(quat_multiply));
+  }, "a"_a, "b"_a, "out"_a = py::none(), R"doc(
 Hamilton products a b (the rotation b, then a), as mathutils' a @ b.
 a, b: (4,) or (N, 4) quaternions (w, x, y, z) of any length; one quaternion applies
-to every item of the other. Returns (4,) or (N, 4).)doc");
+to every item of the other. Returns (4,) or (N, 4).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("quat_conjugate", [](const py::object& q) {
-    return unary(q, "q", {4}, {4}, MARIONETTE_KERNEL(quat_conjugate));
-  }, "q"_a, "(w, -x, -y, -z) of (4,) or (N, 4) quaternions: the inverse rotation of a unit q.");
+  m.def("quat_conjugate", [](const py::object& q, const py::object& out) {
+    return unary(q, "q", {4}, {4}, out, MARIONETTE_KERNEL(quat_conjugate));
+  }, "q"_a, "out"_a = py::none(), R"doc(
+(w, -x, -y, -z) of (4,) or (N, 4) quaternions: the inverse rotation of a unit q.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("quat_inverse", [](const py::object& q) {
-    return unary(q, "q", {4}, {4}, MARIONETTE_KERNEL(quat_inverse));
-  }, "q"_a, "conj(q) / |q|^2 of (4,) or (N, 4) nonzero quaternions.");
+  m.def("quat_inverse", [](const py::object& q, const py::object& out) {
+    return unary(q, "q", {4}, {4}, out, MARIONETTE_KERNEL(quat_inverse));
+  }, "q"_a, "out"_a = py::none(), R"doc(
+conj(q) / |q|^2 of (4,) or (N, 4) nonzero quaternions.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("quat_normalize", [](const py::object& q) {
-    return unary(q, "q", {4}, {4}, MARIONETTE_KERNEL(quat_normalize));
-  }, "q"_a, "q / |q| of (4,) or (N, 4) nonzero quaternions.");
+  m.def("quat_normalize", [](const py::object& q, const py::object& out) {
+    return unary(q, "q", {4}, {4}, out, MARIONETTE_KERNEL(quat_normalize));
+  }, "q"_a, "out"_a = py::none(), R"doc(
+q / |q| of (4,) or (N, 4) nonzero quaternions.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("quat_rotate", [](const py::object& q, const py::object& v) {
-    return binary(q, "q", {4}, v, "v", {3}, {3}, "quat_rotate", MARIONETTE_KERNEL(quat_rotate));
-  }, "q"_a, "v"_a, R"doc(
+  m.def("quat_rotate", [](const py::object& q, const py::object& v, const py::object& out) {
+    return binary(q, "q", {4}, v, "v", {3}, {3}, "quat_rotate", out, MARIONETTE_KERNEL(quat_rotate));
+  }, "q"_a, "v"_a, "out"_a = py::none(), R"doc(
 Vectors rotated by unit quaternions, q (0, v) q*, as mathutils' Quaternion @ Vector.
 q: (4,) or (N, 4) unit quaternions (tolerance as quat_to_matrix); v: (3,) or (N, 3).
-One quaternion or one vector applies to every item of the other. Returns (3,) or (N, 3).)doc");
+One quaternion or one vector applies to every item of the other. Returns (3,) or (N, 3).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
   // ---- handedness ----
-  m.def("flip_handedness_matrix", [](const py::object& matrix) {
+  m.def("flip_handedness_matrix", [](const py::object& matrix, const py::object& out) {
     const py::array a = py::array::ensure(matrix);
     const bool four = a && a.ndim() >= 2 && a.shape(a.ndim() - 1) == 4;
     return unary(matrix, "matrix", four ? std::initializer_list<py::ssize_t>{4, 4}
                                         : std::initializer_list<py::ssize_t>{3, 3},
-                 four ? Shape{4, 4} : Shape{3, 3}, MARIONETTE_KERNEL(flip_handedness_matrix));
-  }, "matrix"_a, R"doc(
+                 four ? Shape{4, 4} : Shape{3, 3}, out, MARIONETTE_KERNEL(flip_handedness_matrix));
+  }, "matrix"_a, "out"_a = py::none(), R"doc(
 Right-handed <-> left-handed: M A M with M = diag(1, 1, -1) (the Z axis mirrored),
 or diag(1, 1, -1, 1) for 4x4 transforms (rotation and translation at once).
-matrix: (3, 3), (N, 3, 3), (4, 4) or (N, 4, 4). Its own inverse.)doc");
+matrix: (3, 3), (N, 3, 3), (4, 4) or (N, 4, 4). Its own inverse.
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("flip_handedness_euler", [](const py::object& angles) {
-    return unary(angles, "angles", {3}, {3}, MARIONETTE_KERNEL(flip_handedness_euler));
-  }, "angles"_a, R"doc(
+  m.def("flip_handedness_euler", [](const py::object& angles, const py::object& out) {
+    return unary(angles, "angles", {3}, {3}, out, MARIONETTE_KERNEL(flip_handedness_euler));
+  }, "angles"_a, "out"_a = py::none(), R"doc(
 Euler angles in the Z-mirrored frame: (-x, -y, z), valid in every order (the order is
-kept). angles: (3,) or (N, 3).)doc");
+kept). angles: (3,) or (N, 3).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("flip_handedness_vector", [](const py::object& v) {
-    return unary(v, "v", {3}, {3}, MARIONETTE_KERNEL(flip_handedness_vector));
-  }, "v"_a, "Translations or positions in the Z-mirrored frame: (x, y, -z). v: (3,) or (N, 3).");
+  m.def("flip_handedness_vector", [](const py::object& v, const py::object& out) {
+    return unary(v, "v", {3}, {3}, out, MARIONETTE_KERNEL(flip_handedness_vector));
+  }, "v"_a, "out"_a = py::none(), R"doc(
+Translations or positions in the Z-mirrored frame: (x, y, -z). v: (3,) or (N, 3).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 
-  m.def("flip_handedness_quat", [](const py::object& q) {
-    return unary(q, "q", {4}, {4}, MARIONETTE_KERNEL(flip_handedness_quat));
-  }, "q"_a, R"doc(
+  m.def("flip_handedness_quat", [](const py::object& q, const py::object& out) {
+    return unary(q, "q", {4}, {4}, out, MARIONETTE_KERNEL(flip_handedness_quat));
+  }, "q"_a, "out"_a = py::none(), R"doc(
 Quaternions in the Z-mirrored frame: (w, -x, -y, z), the quaternion of M R M.
-q: (4,) or (N, 4).)doc");
+q: (4,) or (N, 4).
+out: optional C-contiguous array of the result's dtype and shape to write into (and return).)doc");
 }

@@ -382,6 +382,38 @@ def test_shapes_and_dtypes_follow_the_input(native, dtype):
     assert native.flip_handedness_matrix(np.eye(4, dtype=dtype)).shape == (4, 4)
 
 
+def test_out_writes_into_the_callers_array(native, rng):
+    e = rng.uniform(-3, 3, (100, 3))
+    R = np.empty((100, 3, 3))
+    assert native.euler_to_matrix(e, "ZXY", out=R) is R
+    assert_close(R, native.euler_to_matrix(e, "ZXY"), 0.0, "out")
+    q = native.matrix_to_quat(R) * 3
+    assert native.quat_normalize(q, out=q) is q  # in place: same shape
+    assert_close(np.linalg.norm(q, axis=1), np.ones(100), 1e-15, "normalised in place")
+    v = rng.normal(size=(100, 3))
+    rotated = native.quat_rotate(q, v)
+    native.quat_rotate(q, v, out=v)
+    assert_close(v, rotated, 0.0, "rotated in place")
+    f = np.empty(4, dtype=np.float32)
+    assert native.axis_angle_to_quat(np.array([0, 0, 1], np.float32), 0.5, out=f) is f
+    with pytest.raises(ValueError, match="dtype float64"):
+        native.euler_to_matrix(e, out=np.empty((100, 3, 3), np.float32))
+    with pytest.raises(ValueError, match=r"expected shape \(100, 3, 3\)"):
+        native.euler_to_matrix(e, out=np.empty((99, 3, 3)))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        native.quat_conjugate(q, out=np.empty((4, 100)).T)
+    with pytest.raises(ValueError, match="writeable"):
+        ro = np.empty((100, 4))
+        ro.flags.writeable = False
+        native.quat_conjugate(q, out=ro)
+    buf = np.zeros((101, 4))
+    buf[:, 0] = 1
+    with pytest.raises(ValueError, match="shares memory"):
+        native.quat_conjugate(buf[1:], out=buf[:-1])
+    with pytest.raises(ValueError, match="shares memory"):  # q[0] applies to every item
+        native.quat_multiply(q[0], q, out=q)
+
+
 def test_bad_input_raises_value_error(native):
     R = np.eye(3)
     cases = [

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "marionette/error.h"
+#include "marionette/math/rotation_batch.h"
 #include "rotation_testing.h"
 
 using namespace marionette;
@@ -201,7 +202,7 @@ TEST(rotations_euler_matrix, sequential_track_has_no_jumps) {
 }
 
 TEST(rotations_euler_matrix, batches_match_the_single_item_functions) {
-  const int count = 30000;  // above the parallel threshold
+  const int count = int(rotation_parallel_threshold) + 1000;  // runs in parallel
   for (EulerOrder order : {EulerOrder::XYZ, EulerOrder::ZYX}) {
     RotationRows<double> angles(count, 3);
     for (int n = 0; n < count; ++n) angles.row(n) = 2 * random_angles(pi).transpose();
@@ -238,14 +239,15 @@ TEST(rotations_euler_matrix, batches_match_the_single_item_functions) {
 }
 
 TEST(rotations_euler_matrix, batches_reject_bad_input) {
-  RotationRows<double> angles = RotationRows<double>::Zero(25000, 3), R(25000, 9), out(25000, 3);
-  angles(21000, 1) = std::nan("");
-  angles(24000, 0) = INFINITY;
+  const Eigen::Index big = rotation_parallel_threshold + 5000;  // runs in parallel
+  RotationRows<double> angles = RotationRows<double>::Zero(big, 3), R(big, 9), out(big, 3);
+  angles(big - 4000, 1) = std::nan("");  // two bad items: the first is reported
+  angles(big - 1000, 0) = INFINITY;
   try {
     euler_to_matrix<double>(angles, EulerOrder::XYZ, R);
     FAIL() << "NaN angles accepted";
   } catch (const invalid_input& e) {
-    EXPECT_NE(std::string(e.what()).find("angles[21000]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("angles[" + std::to_string(big - 4000) + "]"), std::string::npos) << e.what();
   }
   angles.setZero();
   euler_to_matrix<double>(angles, EulerOrder::XYZ, R);
@@ -255,7 +257,7 @@ TEST(rotations_euler_matrix, batches_reject_bad_input) {
   EXPECT_THROW(matrix_to_euler<double>(R, EulerOrder::XYZ, EulerSolution::first, out), invalid_input);
   R(7, 0) = 1 + 1e-6;  // within the float64 tolerance
   EXPECT_NO_THROW(matrix_to_euler<double>(R, EulerOrder::XYZ, EulerSolution::first, out));
-  RotationRows<double> wrong(25000, 4);
+  RotationRows<double> wrong(big, 4);
   EXPECT_THROW(matrix_to_euler<double>(R, EulerOrder::XYZ, EulerSolution::both, out), invalid_input);
   EXPECT_THROW(euler_to_matrix<double>(angles, EulerOrder::XYZ, wrong), invalid_input);
   RotationRows<double> previous = RotationRows<double>::Zero(2, 3);

@@ -4,6 +4,7 @@
 
 #include "marionette/error.h"
 #include "marionette/math/axis_angle_matrix.h"
+#include "marionette/math/rotation_batch.h"
 #include "rotation_testing.h"
 
 using namespace marionette;
@@ -72,7 +73,7 @@ TEST(rotations_quat_matrix, normalises_a_nearly_orthonormal_matrix) {
 }
 
 TEST(rotations_quat_matrix, batches_match_and_reject_bad_input) {
-  const int count = 25000;
+  const int count = int(rotation_parallel_threshold) + 5000;  // runs in parallel
   RotationRows<double> q(count, 4);
   for (int n = 0; n < count; ++n) q.row(n) = random_unit_quat().transpose();
   RotationRows<double> R(count, 9), back(count, 4);
@@ -82,11 +83,11 @@ TEST(rotations_quat_matrix, batches_match_and_reject_bad_input) {
     EXPECT_EQ(matrix_of_row(R, n), quat_to_matrix(Quat<double>(q.row(n).transpose())));
     EXPECT_NEAR(std::abs(back.row(n).dot(q.row(n))), 1.0, 1e-14);
   }
-  q.row(20001) *= 1 + 5e-6;  // within the float64 tolerance of 1e-5
+  q.row(count - 9) *= 1 + 5e-6;  // within the float64 tolerance of 1e-5
   EXPECT_NO_THROW(quat_to_matrix<double>(q, R));
-  q.row(20002) *= 1 + 2e-5;
+  q.row(count - 8) *= 1 + 2e-5;
   EXPECT_THROW(quat_to_matrix<double>(q, R), invalid_input);
-  q.row(20002).normalize();
+  q.row(count - 8).normalize();
   q(3, 0) = std::nan("");
   EXPECT_THROW(quat_to_matrix<double>(q, R), invalid_input);
 

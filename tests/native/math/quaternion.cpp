@@ -4,6 +4,7 @@
 
 #include "marionette/error.h"
 #include "marionette/math/quat_matrix.h"
+#include "marionette/math/rotation_batch.h"
 #include "rotation_testing.h"
 
 using namespace marionette;
@@ -57,7 +58,7 @@ TEST(rotations_quaternion, rotate_is_q_v_q_conjugate_and_matches_the_matrix) {
 }
 
 TEST(rotations_quaternion, batches_broadcast_and_reject) {
-  const int count = 30000;
+  const int count = int(rotation_parallel_threshold) + 5000;  // runs in parallel
   RotationRows<double> a(count, 4), b(1, 4), out(count, 4);
   for (int n = 0; n < count; ++n) a.row(n) = random_unit_quat().transpose();
   b.row(0) = random_unit_quat().transpose();
@@ -80,14 +81,14 @@ TEST(rotations_quaternion, batches_broadcast_and_reject) {
   quat_normalize<double>(a, out);
 
   RotationRows<double> wrong(2, 4);
-  EXPECT_THROW(quat_multiply<double>(a, wrong, out), invalid_input);  // 30000 and 2 do not combine
-  a.row(22222) *= 3;
+  EXPECT_THROW(quat_multiply<double>(a, wrong, out), invalid_input);  // count and 2 do not combine
+  a.row(count - 77) *= 3;
   quat_multiply<double>(a, b, out);  // any length is fine
   try {
     quat_rotate<double>(a, v, rotated);
     FAIL() << "a non-unit quaternion rotated a vector";
   } catch (const invalid_input& e) {
-    EXPECT_NE(std::string(e.what()).find("quaternion[22222]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("quaternion[" + std::to_string(count - 77) + "]"), std::string::npos) << e.what();
   }
   a.row(5).setZero();
   EXPECT_THROW(quat_inverse<double>(a, out), invalid_input);

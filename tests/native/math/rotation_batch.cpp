@@ -9,14 +9,15 @@
 using namespace marionette;
 
 TEST(rotations_rotation_batch, for_each_reports_the_first_invalid_item) {
-  for (std::ptrdiff_t count : {std::ptrdiff_t(0), std::ptrdiff_t(10), std::ptrdiff_t(100000)}) {
+  const std::ptrdiff_t big = 3 * rotation_parallel_threshold;  // runs in parallel
+  for (std::ptrdiff_t count : {std::ptrdiff_t(0), std::ptrdiff_t(10), big}) {
     std::atomic<std::ptrdiff_t> visited{0};
     EXPECT_EQ(for_each_rotation(count, [&](std::ptrdiff_t) { ++visited; return true; }), -1);
     EXPECT_EQ(visited.load(), count) << "every item, once";
   }
   // Several bad items, in different threads' shares: the first is reported.
-  EXPECT_EQ(for_each_rotation(100000, [](std::ptrdiff_t n) { return n != 30001 && n != 70000 && n != 99999; }),
-            30001);
+  const std::ptrdiff_t first = big / 3 + 1, second = 2 * big / 3, last = big - 1;
+  EXPECT_EQ(for_each_rotation(big, [&](std::ptrdiff_t n) { return n != first && n != second && n != last; }), first);
   EXPECT_EQ(for_each_rotation(10, [](std::ptrdiff_t n) { return n < 4; }), 4);
 }
 

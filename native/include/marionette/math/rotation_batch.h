@@ -13,16 +13,22 @@
 
 namespace marionette {
 
-// Batches larger than this run on every core.
-constexpr std::ptrdiff_t rotation_parallel_threshold = 20000;
+// Batches larger than this run on every core. Not lower: waking the other
+// threads costs microseconds on an idle machine but up to a scheduler time slice
+// (~10 ms, measured here) on a busy one, which only a large batch amortises.
+constexpr std::ptrdiff_t rotation_parallel_threshold = 100000;
 
 // Run item(n) for n in [0, count), in parallel when count * items_each (the
 // rotations item(n) handles) is large. item returns false for invalid input and
 // must not throw. Returns the first invalid n, or -1.
+// Dynamic scheduling in grains of ~4096 rotations: a thread that the OS
+// preempts (other processes, Blender's own threads) leaves its remaining grains
+// to the others instead of holding up the whole batch.
 template <typename F>
 std::ptrdiff_t for_each_rotation(std::ptrdiff_t count, F&& item, std::ptrdiff_t items_each = 1) {
   std::ptrdiff_t first_bad = count;
-#pragma omp parallel for schedule(static) reduction(min : first_bad) \
+  const int grain = int(std::max<std::ptrdiff_t>(1, 4096 / items_each));
+#pragma omp parallel for schedule(dynamic, grain) reduction(min : first_bad) \
     if (count * items_each > rotation_parallel_threshold)
   for (std::ptrdiff_t n = 0; n < count; ++n)
     if (!item(n) && n < first_bad) first_bad = n;
