@@ -373,3 +373,19 @@ def test_deleting_vertices_rebinds_cleanly(bent):
     import ffd_reference as ref
     want = ref.ffd(rest_of(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
     assert np.abs(evaluated_positions(obj) - want).max() < 1e-5
+
+
+def test_shared_mesh_is_reported_not_deformed(bent):
+    obj, lat = bent
+    rest = rest_of(obj)
+    twin = bpy.data.objects.new("twin", obj.data)
+    bpy.context.scene.collection.objects.link(twin)
+    got = evaluated_positions(obj)
+    assert "shares its mesh" in obj.marionette.deformers[0].error
+    assert np.array_equal(got, rest)
+    make_active(obj)
+    with pytest.raises(RuntimeError, match="shares its mesh"):
+        bpy.ops.marionette.ffd_add()
+    bpy.data.objects.remove(twin)
+    assert np.abs(evaluated_positions(obj) - rest).max() > 1e-2
+    assert obj.marionette.deformers[0].error == ""
