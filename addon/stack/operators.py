@@ -222,12 +222,4 @@ class MARIONETTE_OT_deformer_unbake(bpy.types.Operator):
 classes = (MARIONETTE_OT_deformer_remove, MARIONETTE_OT_deformer_move, MARIONETTE_OT_deformer_apply,
            MARIONETTE_OT_deformer_bake, MARIONETTE_OT_deformer_unbake)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

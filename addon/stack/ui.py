@@ -70,12 +70,4 @@ class MARIONETTE_PT_stack(bpy.types.Panel):
 
 classes = (MARIONETTE_MT_deformer_add, MARIONETTE_UL_deformers, MARIONETTE_PT_stack)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -61,3 +61,45 @@ def assert_mesh_matches(test_obj, expected_name, atol):
     assert got.shape == want.shape, "vertex count %d != expected %d" % (len(got), len(want))
     err = np.abs(got - want).max() if len(got) else 0.0
     assert err <= atol, "mesh differs from %s by %g (> %g)" % (expected_name, err, atol)
+
+
+def rest_positions(obj):
+    """The mesh's own (rest) vertex positions, #V by 3 float64."""
+    co = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
+    obj.data.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3).astype(np.float64)
+
+
+def make_active(obj):
+    """Make obj the only selected, active object."""
+    for o in bpy.context.selected_objects:
+        o.select_set(False)
+    bpy.context.view_layer.objects.active = obj
+    obj.select_set(True)
+
+
+def evaluated_in_subprocess(blend, object_name, frame=None, addon=False):
+    """obj's evaluated positions as another Blender sees them: one without the
+    add-on unless asked, like a render node. Returns #V by 3 float32."""
+    import subprocess
+    import tempfile
+    out = tempfile.mktemp(suffix=".npy")
+    probe = ("import bpy, numpy as np\n"
+             + ("bpy.context.scene.frame_set(%d)\n" % frame if frame is not None else "")
+             + "o = bpy.data.objects[%r]\n" % object_name
+             + "dg = bpy.context.evaluated_depsgraph_get(); m = o.evaluated_get(dg).data\n"
+             "c = np.empty(len(m.vertices) * 3, np.float32); m.vertices.foreach_get('co', c)\n"
+             "np.save(%r, c.reshape(-1, 3))\n" % out)
+    env = dict(os.environ)
+    args = [bpy.app.binary_path, "-b", "--factory-startup", blend]
+    if addon:
+        args += ["--addons", "marionette"]
+    else:
+        env["BLENDER_USER_SCRIPTS"] = "/nonexistent"
+    run = subprocess.run(args + ["--python-exit-code", "1", "--python-expr", probe],
+                         capture_output=True, text=True, timeout=120, env=env)
+    assert run.returncode == 0 and os.path.exists(out), run.stdout + run.stderr
+    try:
+        return np.load(out)
+    finally:
+        os.remove(out)

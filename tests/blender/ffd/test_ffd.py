@@ -5,20 +5,7 @@ import pytest
 from mathutils import Matrix, Vector
 
 import ffd_reference
-from conftest import assert_mesh_matches, evaluated_positions
-
-
-def rest_of(obj):
-    co = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3).astype(np.float64)
-
-
-def make_active(obj):
-    for o in bpy.context.selected_objects:
-        o.select_set(False)
-    bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
+from conftest import assert_mesh_matches, evaluated_positions, make_active, rest_positions
 
 
 @pytest.fixture
@@ -46,7 +33,7 @@ def move_points(lattice_obj, fn):
 def test_unmoved_lattice_is_identity(sphere, resolution):
     add_ffd(sphere, resolution)
     got = evaluated_positions(sphere)
-    assert np.abs(got - rest_of(sphere)).max() < 1e-6
+    assert np.abs(got - rest_positions(sphere)).max() < 1e-6
 
 
 @pytest.mark.parametrize("resolution", [(2, 2, 2), (4, 4, 4), (3, 6, 2), (21, 2, 3)])
@@ -57,7 +44,7 @@ def test_affine_map_of_points_moves_mesh_by_it(sphere, resolution):
     # In mesh space the map is M^-1 A M with M = mesh -> lattice local.
     M = lat.matrix_world.inverted() @ sphere.matrix_world
     T = np.array(M.inverted() @ A @ M)
-    rest = rest_of(sphere)
+    rest = rest_positions(sphere)
     want = rest @ T[:3, :3].T + T[:3, 3]
     assert np.abs(evaluated_positions(sphere) - want).max() < 1e-5
 
@@ -79,7 +66,7 @@ def test_matches_independent_bernstein_sum_at_high_degree(sphere):
         p.co_deform = Vector(p.co) + Vector(o)
     lat.data.update_tag()
     dg = bpy.context.evaluated_depsgraph_get()
-    want = ffd_reference.ffd(rest_of(sphere), sphere, lat, dg)
+    want = ffd_reference.ffd(rest_positions(sphere), sphere, lat, dg)
     assert np.abs(evaluated_positions(sphere) - want).max() < 1e-5
 
 
@@ -105,7 +92,7 @@ def test_strength_and_vertex_group_mask(sphere):
     d, lat = add_ffd(sphere, (3, 3, 3))
     move_points(lat, lambda co: co + Vector((0.2, 0.1 * co.z, 0.0)))
     full = evaluated_positions(sphere)
-    rest = rest_of(sphere)
+    rest = rest_positions(sphere)
     d.strength = 0.0
     assert np.array_equal(evaluated_positions(sphere), rest)
     d.strength = 0.25
@@ -130,7 +117,7 @@ def test_outside_modes_reach_vertices_beyond_the_box(sphere, outside):
     from marionette.stack import stack_ops
     d2 = stack_ops.add_deformer(grid, 'FFD', "FFD", lat)
     move_points(lat, lambda co: co + Vector((0.3, 0, 0)))
-    rest = rest_of(grid)
+    rest = rest_positions(grid)
     to_lat = np.array(lat.matrix_world.inverted() @ grid.matrix_world)
     p = rest @ to_lat[:3, :3].T + to_lat[:3, 3]
     pts = np.array([q.co[:] for q in lat.data.points])

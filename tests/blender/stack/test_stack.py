@@ -1,6 +1,5 @@
 """The deformer stack: non-destructive, live, persistent, baked; clear errors."""
 import os
-import subprocess
 
 import bmesh
 import bpy
@@ -8,20 +7,7 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from conftest import evaluated_positions
-
-
-def rest_of(obj):
-    co = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3).astype(np.float64)
-
-
-def make_active(obj):
-    for o in bpy.context.selected_objects:
-        o.select_set(False)
-    bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
+from conftest import evaluated_in_subprocess, evaluated_positions, make_active, rest_positions
 
 
 def bend(lattice_obj, amount=0.3):
@@ -40,7 +26,7 @@ def bent(open_fixture):
     lat = obj.marionette.deformers[0].control
     bend(lat)
     got = evaluated_positions(obj)
-    assert np.abs(got - rest_of(obj)).max() > 1e-2
+    assert np.abs(got - rest_positions(obj)).max() > 1e-2
     return obj, lat
 
 
@@ -53,7 +39,7 @@ def test_stack_properties(bent):
 
 def test_disabling_every_deformer_gives_rest_bit_for_bit(bent):
     obj, lat = bent
-    rest = rest_of(obj)
+    rest = rest_positions(obj)
     obj.marionette.deformers[0].enabled = False
     assert np.array_equal(evaluated_positions(obj), rest)
     obj.marionette.deformers[0].enabled = True
@@ -62,15 +48,15 @@ def test_disabling_every_deformer_gives_rest_bit_for_bit(bent):
 
 def test_rest_mesh_is_never_written(bent):
     obj, lat = bent
-    before = rest_of(obj)
+    before = rest_positions(obj)
     bend(lat, 0.5)
     evaluated_positions(obj)
-    assert np.array_equal(rest_of(obj), before)
+    assert np.array_equal(rest_positions(obj), before)
 
 
 def test_remove_restores_rest_and_cleans_up(bent):
     obj, lat = bent
-    rest = rest_of(obj)
+    rest = rest_positions(obj)
     assert bpy.ops.marionette.deformer_remove() == {'FINISHED'}
     assert len(obj.marionette.deformers) == 0
     assert np.array_equal(evaluated_positions(obj), rest)
@@ -90,7 +76,7 @@ def test_apply_makes_result_the_new_rest(bent):
     shown = evaluated_positions(obj)
     assert bpy.ops.marionette.deformer_apply() == {'FINISHED'}
     assert len(obj.marionette.deformers) == 0
-    assert np.abs(rest_of(obj) - shown).max() < 1e-6
+    assert np.abs(rest_positions(obj) - shown).max() < 1e-6
     assert np.abs(evaluated_positions(obj) - shown).max() < 1e-6
 
 
@@ -103,7 +89,7 @@ def test_save_and_reload_give_the_same_result(bent, tmp_path):
     obj = bpy.data.objects["test_ffd_linear"]
     assert np.array_equal(evaluated_positions(obj), shown)
     obj.marionette.deformers[0].enabled = False
-    assert np.array_equal(evaluated_positions(obj), rest_of(obj))
+    assert np.array_equal(evaluated_positions(obj), rest_positions(obj))
 
 
 def test_reload_without_the_addon_shows_the_saved_shape(bent, tmp_path):
@@ -111,17 +97,8 @@ def test_reload_without_the_addon_shows_the_saved_shape(bent, tmp_path):
     shown = evaluated_positions(obj)
     path = str(tmp_path / "saved.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
-    np.save(str(tmp_path / "shown.npy"), shown)
-    probe = ("import bpy, numpy as np\n"
-             "o = bpy.data.objects['test_ffd_linear']\n"
-             "dg = bpy.context.evaluated_depsgraph_get(); m = o.evaluated_get(dg).data\n"
-             "c = np.empty(len(m.vertices) * 3, np.float32); m.vertices.foreach_get('co', c)\n"
-             "err = np.abs(c.reshape(-1, 3) - np.load(%r)).max()\n"
-             "print('PROBE err=%%g' %% err)\n" % str(tmp_path / "shown.npy"))
-    out = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", path, "--python-expr", probe],
-                         capture_output=True, text=True, timeout=120, env=dict(os.environ, BLENDER_USER_SCRIPTS="/nonexistent"))
-    line = [l for l in out.stdout.splitlines() if l.startswith("PROBE")]
-    assert line and float(line[0].split("=")[1]) < 1e-6, out.stdout + out.stderr
+    other = evaluated_in_subprocess(path, "test_ffd_linear")
+    assert np.abs(other - shown).max() < 1e-6
 
 
 def test_undo_restores_previous_deformation(bent):
@@ -139,7 +116,7 @@ def test_undo_restores_previous_deformation(bent):
 
 def test_edit_mode_edits_the_rest_shape(bent):
     obj, lat = bent
-    rest = rest_of(obj)
+    rest = rest_positions(obj)
     make_active(obj)
     bpy.ops.object.mode_set(mode='EDIT')
     bm = bmesh.from_edit_mesh(obj.data)
@@ -150,7 +127,7 @@ def test_edit_mode_edits_the_rest_shape(bent):
     bmesh.ops.create_vert(bm, co=(0.1, 0.1, 0.1))  # topology changes too
     bmesh.update_edit_mesh(obj.data)
     bpy.ops.object.mode_set(mode='OBJECT')
-    new_rest = rest_of(obj)
+    new_rest = rest_positions(obj)
     assert len(new_rest) == len(rest) + 1 and abs(new_rest[0, 0] - rest[0, 0] - 0.05) < 1e-6
     # The FFD is positional, so it rebinds cleanly: the new rest is deformed as the old one was.
     import ffd_reference as ref
@@ -240,7 +217,7 @@ def test_frame_set_shows_each_frames_deformation(open_fixture):
     for f in (1, 4, 10, 4):
         scene.frame_set(f)
         dg = bpy.context.evaluated_depsgraph_get()
-        want = ref.ffd(rest_of(obj), obj, lat, dg)
+        want = ref.ffd(rest_positions(obj), obj, lat, dg)
         got = evaluated_positions(obj)
         assert np.abs(got - want).max() < 1e-5, "frame %d" % f
         seen.append(got)
@@ -270,17 +247,8 @@ def test_bake_plays_back_through_mesh_cache(open_fixture, tmp_path):
     # A render node without Marionette plays the same frames.
     blend = str(tmp_path / "baked.blend")
     bpy.ops.wm.save_as_mainfile(filepath=blend)
-    np.save(str(tmp_path / "live5.npy"), live[5])
-    probe = ("import bpy, numpy as np\n"
-             "bpy.context.scene.frame_set(5)\n"
-             "o = bpy.data.objects['test_ffd_anim']\n"
-             "dg = bpy.context.evaluated_depsgraph_get(); m = o.evaluated_get(dg).data\n"
-             "c = np.empty(len(m.vertices) * 3, np.float32); m.vertices.foreach_get('co', c)\n"
-             "print('PROBE err=%%g' %% np.abs(c.reshape(-1, 3) - np.load(%r)).max())\n" % str(tmp_path / "live5.npy"))
-    out = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-expr", probe],
-                         capture_output=True, text=True, timeout=120, env=dict(os.environ, BLENDER_USER_SCRIPTS="/nonexistent"))
-    line = [l for l in out.stdout.splitlines() if l.startswith("PROBE")]
-    assert line and float(line[0].split("=")[1]) < 1e-6, out.stdout + out.stderr
+    other = evaluated_in_subprocess(blend, "test_ffd_anim", frame=5)
+    assert np.abs(other - live[5]).max() < 1e-6
     assert bpy.ops.marionette.deformer_unbake() == {'FINISHED'}
     scene.frame_set(5)
     assert np.abs(evaluated_positions(obj) - live[5]).max() < 1e-6
@@ -288,16 +256,16 @@ def test_bake_plays_back_through_mesh_cache(open_fixture, tmp_path):
 
 def test_deleted_lattice_is_reported_and_mesh_untouched(bent):
     obj, lat = bent
-    rest = rest_of(obj)
+    rest = rest_positions(obj)
     bpy.data.objects.remove(lat)
     got = evaluated_positions(obj)
     d = obj.marionette.deformers[0]
     assert "deleted" in d.error
-    assert np.array_equal(got, rest) and np.array_equal(rest_of(obj), rest)
+    assert np.array_equal(got, rest) and np.array_equal(rest_positions(obj), rest)
     make_active(obj)
     with pytest.raises(RuntimeError, match="deleted"):
         bpy.ops.marionette.deformer_apply()
-    assert np.array_equal(rest_of(obj), rest) and len(obj.marionette.deformers) == 1
+    assert np.array_equal(rest_positions(obj), rest) and len(obj.marionette.deformers) == 1
 
 
 def test_empty_mesh_is_refused(open_fixture):
@@ -356,7 +324,7 @@ def test_lattice_edit_mode_and_object_motion_update_live(bent):
     moved = evaluated_positions(obj)
     assert np.abs(moved - in_edit).max() > 1e-4
     import ffd_reference as ref
-    want = ref.ffd(rest_of(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
+    want = ref.ffd(rest_positions(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
     assert np.abs(moved - want).max() < 1e-5
 
 
@@ -371,13 +339,13 @@ def test_deleting_vertices_rebinds_cleanly(bent):
     bpy.ops.object.mode_set(mode='OBJECT')
     assert 0 < len(obj.data.vertices) < count
     import ffd_reference as ref
-    want = ref.ffd(rest_of(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
+    want = ref.ffd(rest_positions(obj), obj, lat, bpy.context.evaluated_depsgraph_get())
     assert np.abs(evaluated_positions(obj) - want).max() < 1e-5
 
 
 def test_shared_mesh_is_reported_not_deformed(bent):
     obj, lat = bent
-    rest = rest_of(obj)
+    rest = rest_positions(obj)
     twin = bpy.data.objects.new("twin", obj.data)
     bpy.context.scene.collection.objects.link(twin)
     got = evaluated_positions(obj)
