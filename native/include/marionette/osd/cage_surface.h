@@ -1,0 +1,75 @@
+#pragma once
+// A spline cage's smooth surface: a set of parametric faces over [0, 1]^2, each
+// a linear function of the cage's #C control points.
+//
+// Two levels, as in OpenSubdiv's far tutorials: the control points first map
+// linearly to #K "patch points" (a sparse K by C matrix: for Catmull-Clark the
+// refined vertices of every level plus the patches' local points, for Bezier
+// patches the identity), then each face point is a short weighted sum of patch
+// points (PatchBasis). A SurfaceFamily holds the topology half (built once); a
+// CageSurface adds the current control points.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+
+namespace marionette::osd {
+
+// #N by 3 points, one per row.
+using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+// #N by 2 face parameters (u, v), one per row.
+using Params = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+// Sparse linear maps between point sets (rows: outputs, columns: inputs).
+using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+// Weights of position and first derivatives at one (face, u, v) over at most
+// 20 patch points (a Gregory basis patch has 20, B-spline and Bezier 16).
+struct PatchBasis {
+  static constexpr int capacity = 20;
+  int count = 0;
+  int index[capacity];
+  double wP[capacity], wDu[capacity], wDv[capacity];
+};
+
+// The topology half of a cage surface. Faces are ptex faces for Catmull-Clark
+// (a quad is one face, an n-gon n sub-faces), patches for Bezier cages.
+class SurfaceFamily {
+ public:
+  virtual ~SurfaceFamily() = default;
+  virtual int num_faces() const = 0;
+  virtual int num_controls() const = 0;
+  // #K by #C: the patch points as combinations of the control points.
+  virtual const SparseRows& patch_points() const = 0;
+  // Basis at (face, u, v); u, v are clamped to [0, 1]. Thread-safe.
+  virtual void basis(int face, double u, double v, PatchBasis& b) const = 0;
+};
+
+// Orthonormal frame at a surface point, the columns (t, b, n): t = Du / |Du|,
+// n = (Du x Dv) / |Du x Dv|, b = n x t. Where a tangent vanishes it falls back to
+// the other one, so the frame is always a rotation (never NaN).
+Eigen::Matrix3d surface_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv);
+
+// A family plus current control points.
+class CageSurface {
+ public:
+  // controls  #C by 3 control points (finite; #C = family->num_controls())
+  CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Points>& controls);
+  // Replace the control points (same count), recomputing the patch points.
+  void set_controls(const Eigen::Ref<const Points>& controls);
+
+  const SurfaceFamily& family() const { return *family_; }
+  const std::shared_ptr<const SurfaceFamily>& family_ptr() const { return family_; }
+  const Points& patch_points() const { return patch_points_; }
+
+  // Position and partial derivatives at one (face, u, v). Thread-safe.
+  void evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
+                Eigen::Vector3d& Dv) const;
+  // The same for many: faces #N, UV #N by 2; P, Du, Dv #N by 3 (sized here).
+  void evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV, Points& P,
+                Points& Du, Points& Dv) const;
+
+ private:
+  std::shared_ptr<const SurfaceFamily> family_;
+  Points patch_points_;
+};
+
+}  // namespace marionette::osd

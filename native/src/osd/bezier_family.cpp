@@ -1,0 +1,42 @@
+#include "marionette/osd/bezier_family.h"
+
+#include <algorithm>
+
+#include "marionette/error.h"
+#include "marionette/math/bernstein.h"
+
+namespace marionette::osd {
+
+BezierFamily::BezierFamily(int num_patches) : num_patches_(num_patches) {
+  require(num_patches >= 1, "bezier cage: needs at least one patch");
+  identity_.resize(16 * num_patches, 16 * num_patches);
+  identity_.setIdentity();
+}
+
+void BezierFamily::basis(int face, double u, double v, PatchBasis& b) const {
+  require(face >= 0 && face < num_patches_, "bezier cage: patch index out of range");
+  u = std::clamp(u, 0.0, 1.0);
+  v = std::clamp(v, 0.0, 1.0);
+  // Cubic Bernstein values, and derivatives from the quadratic ones:
+  // d/du B_i^3 = 3 (B_{i-1}^2 - B_i^2).
+  double bu[4], bv[4], qu[3], qv[3], du[4], dv[4];
+  bernstein(3, u, bu);
+  bernstein(3, v, bv);
+  bernstein(2, u, qu);
+  bernstein(2, v, qv);
+  for (int i = 0; i < 4; ++i) {
+    du[i] = 3.0 * ((i > 0 ? qu[i - 1] : 0.0) - (i < 3 ? qu[i] : 0.0));
+    dv[i] = 3.0 * ((i > 0 ? qv[i - 1] : 0.0) - (i < 3 ? qv[i] : 0.0));
+  }
+  b.count = 16;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const int k = 4 * i + j;
+      b.index[k] = 16 * face + k;
+      b.wP[k] = bu[i] * bv[j];
+      b.wDu[k] = du[i] * bv[j];
+      b.wDv[k] = bu[i] * dv[j];
+    }
+}
+
+}  // namespace marionette::osd

@@ -1,0 +1,79 @@
+#include "marionette/osd/cage_surface.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <string>
+
+#include "marionette/error.h"
+
+namespace marionette::osd {
+
+Eigen::Matrix3d surface_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv) {
+  const double tiny = 1e-300;
+  Eigen::Vector3d t = Du.norm() > tiny ? Du.normalized() : Dv.normalized();
+  if (!(t.norm() > 0.5)) t = Eigen::Vector3d::UnitX();  // no tangent at all
+  Eigen::Vector3d n = Du.cross(Dv);
+  if (n.norm() > 1e-14 * Du.norm() * Dv.norm() && n.norm() > tiny) {
+    n.normalize();
+  } else {  // parallel tangents: any normal orthogonal to t
+    n = t.unitOrthogonal();
+  }
+  Eigen::Matrix3d R;
+  R.col(0) = t;
+  R.col(1) = n.cross(t);
+  R.col(2) = n;
+  return R;
+}
+
+CageSurface::CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Points>& controls)
+    : family_(std::move(family)) {
+  require(family_ != nullptr, "cage surface: no surface family");
+  set_controls(controls);
+}
+
+void CageSurface::set_controls(const Eigen::Ref<const Points>& controls) {
+  require(controls.rows() == family_->num_controls(),
+          "cage: expected " + std::to_string(family_->num_controls()) + " control points, got " +
+              std::to_string(controls.rows()));
+  require(controls.allFinite(), "cage: control points contain NaN or infinite values");
+  patch_points_ = family_->patch_points() * controls;
+}
+
+void CageSurface::evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
+                           Eigen::Vector3d& Dv) const {
+  PatchBasis b;
+  family_->basis(face, u, v, b);
+  P.setZero();
+  Du.setZero();
+  Dv.setZero();
+  for (int i = 0; i < b.count; ++i) {
+    const Eigen::Vector3d q = patch_points_.row(b.index[i]).transpose();
+    P += b.wP[i] * q;
+    Du += b.wDu[i] * q;
+    Dv += b.wDv[i] * q;
+  }
+}
+
+void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV,
+                           Points& P, Points& Du, Points& Dv) const {
+  require(faces.size() == UV.rows(), "cage evaluate: faces and uv differ in length");
+  require(UV.allFinite(), "cage evaluate: uv contains NaN or infinite values");
+  const int nf = family_->num_faces();
+  for (Eigen::Index i = 0; i < faces.size(); ++i)
+    require(faces[i] >= 0 && faces[i] < nf, "cage evaluate: face index out of range");
+  const Eigen::Index n = faces.size();
+  P.resize(n, 3);
+  Du.resize(n, 3);
+  Dv.resize(n, 3);
+#pragma omp parallel for schedule(static) if (n > 4096)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Eigen::Vector3d p, du, dv;
+    evaluate(faces[i], UV(i, 0), UV(i, 1), p, du, dv);
+    P.row(i) = p;
+    Du.row(i) = du;
+    Dv.row(i) = dv;
+  }
+}
+
+}  // namespace marionette::osd

@@ -1,0 +1,52 @@
+#include "marionette/osd/bezier_family.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "marionette/error.h"
+#include "marionette/math/bezier_patch.h"
+
+using namespace marionette;
+using namespace marionette::osd;
+
+// Against the library's general-degree Bezier patch (math/bezier_patch.h, a
+// separate implementation) and the corner interpolation property.
+TEST(BezierFamily, MatchesBezierPatchAndInterpolatesCorners) {
+  std::mt19937 gen(11);
+  std::normal_distribution<double> g;
+  const int patches = 5;
+  Points controls(16 * patches, 3);
+  for (Eigen::Index r = 0; r < controls.rows(); ++r) controls.row(r) << g(gen), g(gen), g(gen);
+  const CageSurface s(std::make_shared<BezierFamily>(patches), controls);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int f = 0; f < patches; ++f) {
+    const PatchPoints<double> grid = controls.middleRows(16 * f, 16);
+    PatchParams<double> uv(40, 2);
+    for (int k = 0; k < 40; ++k) uv.row(k) << unit(gen), unit(gen);
+    uv.topRows(4) << 0, 0, 1, 0, 0, 1, 1, 1;
+    PatchPoints<double> P(40, 3), Du(40, 3), Dv(40, 3), Duv(40, 3), N(40, 3);
+    bezier_patch<double>(grid, 3, 3, uv, P, Du, Dv, Duv, N);
+    for (int k = 0; k < 40; ++k) {
+      Eigen::Vector3d p, du, dv;
+      s.evaluate(f, uv(k, 0), uv(k, 1), p, du, dv);
+      EXPECT_LT((p - P.row(k).transpose()).norm(), 1e-12);
+      EXPECT_LT((du - Du.row(k).transpose()).norm(), 1e-11);
+      EXPECT_LT((dv - Dv.row(k).transpose()).norm(), 1e-11);
+    }
+    for (int c = 0; c < 4; ++c) {  // corner (u, v) = (i, j) is b_{3i, 3j}
+      const int i = c & 1, j = c >> 1;
+      Eigen::Vector3d p, du, dv;
+      s.evaluate(f, i, j, p, du, dv);
+      EXPECT_LT((p - controls.row(16 * f + 12 * i + 3 * j).transpose()).norm(), 1e-14);
+    }
+  }
+}
+
+TEST(BezierFamily, BadInputThrows) {
+  EXPECT_THROW(BezierFamily(0), invalid_input);
+  const auto fam = std::make_shared<BezierFamily>(2);
+  EXPECT_THROW(CageSurface(fam, Points::Zero(16, 3)), invalid_input);
+  PatchBasis b;
+  EXPECT_THROW(fam->basis(2, 0, 0, b), invalid_input);
+}

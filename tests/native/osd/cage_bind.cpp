@@ -1,0 +1,73 @@
+#include "marionette/osd/cage_bind.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cage_testing.h"
+#include "marionette/error.h"
+
+using namespace marionette;
+using namespace marionette::osd;
+using namespace marionette::osd::testing;
+
+namespace {
+
+// Brute force: the nearest of a dense sampling of every face.
+double sampled_distance(const CageSurface& s, const Eigen::Vector3d& p, int n) {
+  double best = 1e300;
+  for (int f = 0; f < s.family().num_faces(); ++f)
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        Eigen::Vector3d P, du, dv;
+        s.evaluate(f, double(i) / n, double(j) / n, P, du, dv);
+        best = std::min(best, (P - p).norm());
+      }
+  return best;
+}
+
+}  // namespace
+
+TEST(CageBind, SurfacePointsBindWithZeroOffset) {
+  const auto cage = cube();
+  const CageSurface s(cage.family(), cage.points);
+  const Points on = points_near(s, 300, 0.0, 9);
+  const CageBinding b = cage_bind(s, on);
+  for (int k = 0; k < on.rows(); ++k) EXPECT_LT(b.offsets.row(k).norm(), 1e-7) << k;
+}
+
+// Offset coordinates are the closest-point vector in the (t, b, n) frame: its
+// length is the distance to the surface, no larger than a dense sampling finds,
+// and the vector is normal to the surface (near-zero t, b parts) away from face edges.
+TEST(CageBind, OffsetsAreClosestPointDistances) {
+  const auto cage = torus(6, 5, 0.1, 3);
+  const CageSurface s(cage.family(), cage.points);
+  const Points near = points_near(s, 60, 0.3, 10);
+  const CageBinding b = cage_bind(s, near);
+  for (int k = 0; k < near.rows(); ++k) {
+    const double d = b.offsets.row(k).norm();
+    const double brute = sampled_distance(s, near.row(k).transpose(), 24);
+    EXPECT_LE(d, brute + 1e-9);
+    EXPECT_GT(d, brute - 0.05);  // the sampling's resolution
+    const bool interior = b.uv.row(k).minCoeff() > 1e-9 && b.uv.row(k).maxCoeff() < 1 - 1e-9;
+    // Gauss-Newton converges linearly off the surface (rate ~ distance x curvature).
+    if (interior) {
+      EXPECT_LT(b.offsets.row(k).head<2>().norm(), 1e-3 * std::max(1.0, d));
+    }
+    Eigen::Vector3d P, du, dv;
+    s.evaluate(b.faces[k], b.uv(k, 0), b.uv(k, 1), P, du, dv);
+    EXPECT_NEAR((near.row(k).transpose() - P).norm(), d, 1e-12);
+  }
+}
+
+TEST(CageBind, BadInputThrows) {
+  const auto cage = cube();
+  const CageSurface s(cage.family(), cage.points);
+  Points v = Points::Zero(2, 3);
+  v(1, 0) = NAN;
+  EXPECT_THROW(cage_bind(s, v), invalid_input);
+  CageBindOptions o;
+  o.candidates = 0;
+  EXPECT_THROW(cage_bind(s, Points::Zero(1, 3), o), invalid_input);
+  EXPECT_EQ(cage_bind(s, Points::Zero(0, 3)).faces.size(), 0);
+}

@@ -1,0 +1,78 @@
+#include "marionette/osd/cage_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cage_testing.h"
+#include "marionette/error.h"
+
+using namespace marionette;
+using namespace marionette::osd;
+using namespace marionette::osd::testing;
+
+TEST(CageSurface, FrameIsARotationAlignedWithTheTangents) {
+  std::mt19937 gen(2);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 200; ++k) {
+    Eigen::Vector3d du(g(gen), g(gen), g(gen)), dv(g(gen), g(gen), g(gen));
+    if (k % 4 == 1) du.setZero();  // collapsed tangent
+    if (k % 4 == 2) dv = 3 * du;   // parallel tangents
+    if (k == 3) du.setZero(), dv.setZero();
+    const Eigen::Matrix3d R = surface_frame(du, dv);
+    ASSERT_TRUE(R.allFinite());
+    EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+    if (k % 4 == 0) {
+      EXPECT_LT((R.col(0) - du.normalized()).norm(), 1e-12);
+      EXPECT_LT((R.col(2) - du.cross(dv).normalized()).norm(), 1e-12);
+    }
+  }
+}
+
+// Derivatives against central differences, on the cube's Gregory patches too.
+TEST(CageSurface, DerivativesMatchFiniteDifferences) {
+  const auto cage = cube();
+  const CageSurface s(cage.family(), cage.points);
+  std::mt19937 gen(4);
+  std::uniform_real_distribution<double> unit(0.05, 0.95);
+  const double h = 1e-6;
+  for (int f = 0; f < s.family().num_faces(); ++f)
+    for (int k = 0; k < 20; ++k) {
+      const double u = unit(gen), v = unit(gen);
+      Eigen::Vector3d p, du, dv, a, b, x;
+      s.evaluate(f, u, v, p, du, dv);
+      s.evaluate(f, u + h, v, a, x, x);
+      s.evaluate(f, u - h, v, b, x, x);
+      EXPECT_LT((du - (a - b) / (2 * h)).norm(), 1e-5);
+      s.evaluate(f, u, v + h, a, x, x);
+      s.evaluate(f, u, v - h, b, x, x);
+      EXPECT_LT((dv - (a - b) / (2 * h)).norm(), 1e-5);
+      // The cube's limit surface lies strictly inside the cube, symmetric.
+      EXPECT_LT(p.cwiseAbs().maxCoeff(), 1.0);
+    }
+}
+
+TEST(CageSurface, BatchMatchesSingleAndBadInputThrows) {
+  const auto cage = cube();
+  CageSurface s(cage.family(), cage.points);
+  Eigen::VectorXi faces(3);
+  faces << 0, 3, 5;
+  Params uv(3, 2);
+  uv << 0.1, 0.2, 0.5, 0.5, 1, 0;
+  Points P, Du, Dv;
+  s.evaluate(faces, uv, P, Du, Dv);
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d p, du, dv;
+    s.evaluate(faces[k], uv(k, 0), uv(k, 1), p, du, dv);
+    EXPECT_EQ(P.row(k), p.transpose());
+    EXPECT_EQ(Du.row(k), du.transpose());
+  }
+  faces[1] = 6;
+  EXPECT_THROW(s.evaluate(faces, uv, P, Du, Dv), invalid_input);
+  EXPECT_THROW(s.set_controls(Points::Zero(7, 3)), invalid_input);
+  Points bad = cage.points;
+  bad(2, 1) = NAN;
+  EXPECT_THROW(s.set_controls(bad), invalid_input);
+  EXPECT_THROW(CageSurface(nullptr, cage.points), invalid_input);
+}
