@@ -95,6 +95,18 @@ Batch<T> batch(const py::handle& obj, std::initializer_list<py::ssize_t> item, c
   return Batch<T>{std::move(arr), rows, single};
 }
 
+// A number or an (N,) array of parameters (a number comes back with single set).
+template <typename T>
+Batch<T> params(const py::handle& obj, const char* name) {
+  py::object o = py::reinterpret_borrow<py::object>(obj);
+  if (!py::isinstance<py::array>(o) && !py::isinstance<py::sequence>(o)) {
+    auto a = py::array_t<T, py::array::forcecast>::ensure(o);
+    if (!a) throw invalid_input(std::string(name) + ": expected a number or a 1D array");
+    o = a;
+  }
+  return batch<T>(o, {}, name);
+}
+
 // A new C-contiguous array of shape (n, *item), or `item` alone when single.
 template <typename T>
 py::array_t<T> output(py::ssize_t n, std::vector<py::ssize_t> item, bool single) {

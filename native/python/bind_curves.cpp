@@ -38,18 +38,6 @@ Batch<T> points_arg(const py::handle& obj, const char* name) {
   return b;
 }
 
-// A number or an (N,) array; Python numbers are accepted as 0-d arrays.
-template <typename T>
-Batch<T> params_arg(const py::handle& obj, const char* name) {
-  py::object o = py::reinterpret_borrow<py::object>(obj);
-  if (!py::isinstance<py::array>(o) && !py::isinstance<py::sequence>(o)) {
-    auto a = py::array_t<T, py::array::forcecast>::ensure(o);
-    if (!a) throw invalid_input(std::string(name) + ": expected a number or a 1D array");
-    o = a;
-  }
-  return bind::batch<T>(o, {}, name);
-}
-
 template <typename T>
 Eigen::Map<const CurveVector<T>> vec(const Batch<T>& b) {
   return Eigen::Map<const CurveVector<T>>(b.array.data(), b.size());
@@ -59,7 +47,7 @@ Eigen::Map<const CurveVector<T>> vec(const Batch<T>& b) {
 template <typename T>
 CurveVector<T> knots_arg(const py::handle& obj) {
   if (obj.is_none()) return CurveVector<T>();
-  const auto b = params_arg<T>(obj, "knots");
+  const auto b = bind::params<T>(obj, "knots");
   if (b.single) throw invalid_input("knots: expected a 1D array");
   return vec(b);
 }
@@ -133,7 +121,7 @@ CubicBasis cubic_basis(const std::string& name) {
 template <typename T>
 py::array_t<T> eval_cubic_segments(const CurveRows<T>& segments, const CurveVector<T>& knots, const py::handle& t,
                                    int derivative) {
-  const auto tb = params_arg<T>(t, "t");
+  const auto tb = bind::params<T>(t, "t");
   return evaluate<T>(tb, segments.cols(), [&](bind::RowsMap<T>& v) {
     bezier_spline<T>(segments, 3, knots, vec(tb), derivative, v);
   });
@@ -178,7 +166,7 @@ template <typename F>
 py::object map_params(const py::handle& x, const char* name, F&& f) {
   return bind::dispatch(x, name, [&](auto tag) -> py::object {
     using T = decltype(tag);
-    const auto b = params_arg<T>(x, name);
+    const auto b = bind::params<T>(x, name);
     if (b.single) return py::float_(f(static_cast<double>(b.rows(0, 0))));
     py::array_t<T> out(b.size());
     T* o = out.mutable_data();
@@ -198,7 +186,7 @@ void bind_curves(py::module_& m) {
     return bind::dispatch(points, "points", [&](auto tag) -> py::object {
       using T = decltype(tag);
       const auto P = points_arg<T>(points, "points");
-      const auto ub = params_arg<T>(u, "u");
+      const auto ub = bind::params<T>(u, "u");
       CurveRows<T> curve = P.rows;
       if (derivative != 0) bezier_derivative<T>(P.rows, derivative, curve);
       return evaluate<T>(ub, P.rows.cols(), [&](bind::RowsMap<T>& v) { bezier<T>(curve, vec(ub), v); });
@@ -213,7 +201,7 @@ points: (P, d) control points, degree P-1 <= 40; u: number or (N,) parameters
     return bind::dispatch(points, "points", [&](auto tag) -> py::object {
       using T = decltype(tag);
       const auto P = points_arg<T>(points, "points");
-      const auto ub = params_arg<T>(u, "u");
+      const auto ub = bind::params<T>(u, "u");
       return evaluate<T>(ub, P.rows.cols(), [&](bind::RowsMap<T>& v) { de_casteljau<T>(P.rows, vec(ub), v); });
     });
   }, arg("points"), arg("u"),
@@ -280,7 +268,7 @@ points: (P, d) control points, degree P-1 <= 40; u: number or (N,) parameters
       const auto b = bind::batch<T>(segments, {-1, -1}, "segments");
       int degree = 0;
       const auto rows = segments_view(b, degree);
-      const auto tb = params_arg<T>(t, "t");
+      const auto tb = bind::params<T>(t, "t");
       const CurveVector<T> kn = knots_arg<T>(knots);
       return evaluate<T>(tb, rows.cols(), [&](bind::RowsMap<T>& v) {
         bezier_spline<T>(rows, degree, kn, vec(tb), derivative, v);
@@ -360,7 +348,7 @@ p'_(i-1) + 4 p'_i + p'_(i+1) = 3 (p_(i+1) - p_(i-1))); ends: 'natural' (f'' = 0)
     return bind::dispatch(control, "control", [&](auto tag) -> py::object {
       using T = decltype(tag);
       const auto C = points_arg<T>(control, "control");
-      const auto ub = params_arg<T>(u, "u");
+      const auto ub = bind::params<T>(u, "u");
       return evaluate<T>(ub, C.rows.cols(), [&](bind::RowsMap<T>& v) { bspline<T>(C.rows, vec(ub), derivative, v); });
     });
   }, arg("control"), arg("u"), arg("derivative") = 0,

@@ -26,17 +26,6 @@ using QuaternionRows = Eigen::Matrix<T, Eigen::Dynamic, 4, Eigen::RowMajor>;
 template <typename T>
 using Column = Eigen::Matrix<T, Eigen::Dynamic, 1>;
 
-// A number or an (N,) array of parameters (a number comes back with single set).
-template <typename T>
-bind::Batch<T> params_arg(const py::handle& obj, const char* name) {
-  py::object o = py::reinterpret_borrow<py::object>(obj);
-  if (!py::isinstance<py::array>(o) && !py::isinstance<py::sequence>(o)) {
-    o = py::array_t<T, py::array::forcecast>::ensure(o);
-    if (!o) throw invalid_input(std::string(name) + ": expected a number or a 1D array");
-  }
-  return bind::batch<T>(o, {}, name);
-}
-
 template <typename T>
 Eigen::Map<const QuaternionRows<T>> quaternions(const bind::Batch<T>& b) {
   return {b.array.data(), b.size(), 4};
@@ -51,7 +40,7 @@ py::object slerp_py(const py::object& a, const py::object& b, const py::object& 
   return bind::dispatch(a, "a", [&](auto tag) -> py::object {
     using T = decltype(tag);
     const auto A = bind::batch<T>(a, {4}, "a"), B = bind::batch<T>(b, {4}, "b");
-    const auto U = params_arg<T>(u, "u");
+    const auto U = bind::params<T>(u, "u");
     const py::ssize_t n = std::max({A.size(), B.size(), U.size()});
     auto out = bind::output<T>(n, {4}, A.single && B.single && U.single);
     Eigen::Map<QuaternionRows<T>> Q(out.mutable_data(), n, 4);
@@ -104,7 +93,7 @@ class PySpline {
     return std::visit(
         [&](const auto& s) -> py::object {
           using T = typename std::decay_t<decltype(s)>::Times::Scalar;
-          const auto times = params_arg<T>(t, "t");
+          const auto times = bind::params<T>(t, "t");
           const py::ssize_t n = times.size();
           auto out = bind::output<T>(n, {width}, times.single);
           {

@@ -94,7 +94,11 @@ void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<
   const Eigen::Index vs = V.outerStride(), os = out.outerStride();
   const T* v = V.data();
   T* o = out.data();
-#pragma omp parallel for schedule(static) if (chunks > 1)
+  // Below ~32k vertices one core finishes in well under a millisecond, and
+  // waking a second thread inside Blender (whose TBB workers share the cores)
+  // cost more than it saved: 10k vertices took 4-18 ms threaded, 0.4 ms not.
+  constexpr Eigen::Index parallel_min = 32768;
+#pragma omp parallel for schedule(static) if (n >= parallel_min)
   for (Eigen::Index c = 0; c < chunks; ++c) {
     const Eigen::Index first = c * chunk;
     range(L, v + first * vs, vs, o + first * os, os, std::min(chunk, n - first));
