@@ -46,13 +46,18 @@ class SampleGrid {
   }
 
   // The samples of the k distinct faces nearest to p (one sample per face).
-  void nearest_faces(const Eigen::Vector3d& p, int k, std::vector<std::pair<double, int>>& best) const {
+  // Faces farther than the nearest sample plus `slack` are not wanted either.
+  void nearest_faces(const Eigen::Vector3d& p, int k, double slack, std::vector<std::pair<double, int>>& best) const {
     best.clear();  // (squared distance, sample), sorted, distinct faces
     const auto c = coords(p);
     const int max_ring = std::max({dims_[0], dims_[1], dims_[2]});
     for (int r = 0; r <= max_ring; ++r) {
       // Every cell of ring r is at least (r - 1) h from p (p may lie outside the grid).
-      if (int(best.size()) == k && r >= 1 && std::pow((r - 1) * h_, 2) > best.back().first) break;
+      if (r >= 1 && !best.empty()) {
+        const double reach = (r - 1) * h_;
+        if (int(best.size()) == k && reach * reach > best.back().first) break;
+        if (reach > std::sqrt(best.front().first) + slack) break;
+      }
       for (int x = c[0] - r; x <= c[0] + r; ++x) {
         if (x < 0 || x >= dims_[0]) continue;
         for (int y = c[1] - r; y <= c[1] + r; ++y) {
@@ -99,32 +104,49 @@ class SampleGrid {
   std::array<int, 3> dims_;
 };
 
-// Gauss-Newton on |S(u, v) - p|^2 within one face, (u, v) kept in [0, 1]^2.
+// Newton on |S(u, v) - p|^2 / 2 within one face, (u, v) kept in [0, 1]^2 by
+// projection, with step halving so the distance never grows. Falls back to the
+// Gauss-Newton (first-order) Hessian where the full one is not positive definite.
 double closest_on_face(const CageSurface& surface, int face, const Eigen::Vector3d& p, int iterations,
                        double& u, double& v) {
-  Eigen::Vector3d P, Du, Dv;
+  Eigen::Vector3d P, Du, Dv, Duu, Duv, Dvv;
+  surface.evaluate(face, u, v, P, Du, Dv, Duu, Duv, Dvv);
+  double d = (P - p).squaredNorm();
   for (int it = 0; it < iterations; ++it) {
-    surface.evaluate(face, u, v, P, Du, Dv);
     const Eigen::Vector3d r = P - p;
-    const double a = Du.dot(Du), b = Du.dot(Dv), c = Dv.dot(Dv);
     const double gu = Du.dot(r), gv = Dv.dot(r);
+    double a = Du.dot(Du) + Duu.dot(r), b = Du.dot(Dv) + Duv.dot(r), c = Dv.dot(Dv) + Dvv.dot(r);
+    if (!(a > 0 && a * c - b * b > 1e-14 * a * c)) a = Du.dot(Du), b = Du.dot(Dv), c = Dv.dot(Dv);
     const double det = a * c - b * b;
     double su, sv;
     if (det > 1e-14 * a * c && det > 0) {
       su = -(c * gu - b * gv) / det;
       sv = -(a * gv - b * gu) / det;
-    } else {  // degenerate frame: a gradient step on the better-defined tangent
+    } else {  // degenerate frame: a scaled gradient step
       su = a > 0 ? -gu / a : 0.0;
       sv = c > 0 ? -gv / c : 0.0;
     }
-    const double nu = std::clamp(u + su, 0.0, 1.0), nv = std::clamp(v + sv, 0.0, 1.0);
+    bool accepted = false;
+    double nu = u, nv = v;
+    for (double t = 1; t > 1e-3 && !accepted; t *= 0.5) {
+      nu = std::clamp(u + t * su, 0.0, 1.0);
+      nv = std::clamp(v + t * sv, 0.0, 1.0);
+      Eigen::Vector3d Q, Qu, Qv, Quu, Quv, Qvv;
+      surface.evaluate(face, nu, nv, Q, Qu, Qv, Quu, Quv, Qvv);
+      const double dn = (Q - p).squaredNorm();
+      if (dn <= d) {
+        accepted = true;
+        d = dn;
+        P = Q, Du = Qu, Dv = Qv, Duu = Quu, Duv = Quv, Dvv = Qvv;
+      }
+    }
+    if (!accepted) break;
     const double step = std::abs(nu - u) + std::abs(nv - v);
     u = nu;
     v = nv;
-    if (step < 1e-13) break;
+    if (step < 1e-12) break;
   }
-  surface.evaluate(face, u, v, P, Du, Dv);
-  return (P - p).squaredNorm();
+  return d;
 }
 
 }  // namespace
@@ -147,6 +169,16 @@ CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>
         s.v = double(j) / g;
         surface.evaluate(f, s.u, s.v, s.p, Du, Dv);
       }
+  // Largest distance between neighbouring samples of a face: a face's closest
+  // point lies within it of one of the face's samples.
+  double gap = 0;
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i <= g; ++i)
+      for (int j = 0; j <= g; ++j) {
+        const auto& a = samples[(size_t(f) * (g + 1) + i) * (g + 1) + j].p;
+        if (i < g) gap = std::max(gap, (samples[(size_t(f) * (g + 1) + i + 1) * (g + 1) + j].p - a).norm());
+        if (j < g) gap = std::max(gap, (samples[(size_t(f) * (g + 1) + i) * (g + 1) + j + 1].p - a).norm());
+      }
   const SampleGrid grid(std::move(samples));
 
   const Eigen::Index n = vertices.rows();
@@ -161,10 +193,13 @@ CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>
 #pragma omp for schedule(dynamic, 256)
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Vector3d p = vertices.row(i).transpose();
-      grid.nearest_faces(p, k, best);
+      grid.nearest_faces(p, k, gap, best);
       double d_best = std::numeric_limits<double>::infinity(), u_best = 0, v_best = 0;
       int f_best = 0;
+      const double nearest = std::sqrt(best.front().first);
       for (const auto& cand : best) {
+        // Its closest point is at least (sample distance - gap) away: no better.
+        if (std::sqrt(cand.first) - gap > nearest) break;
         const Sample& s = grid.sample(cand.second);
         double u = s.u, v = s.v;
         const double d = closest_on_face(surface, s.face, p, options.iterations, u, v);

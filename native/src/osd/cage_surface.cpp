@@ -55,6 +55,23 @@ void CageSurface::evaluate(int face, double u, double v, Eigen::Vector3d& P, Eig
   }
 }
 
+void CageSurface::evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
+                           Eigen::Vector3d& Dv, Eigen::Vector3d& Duu, Eigen::Vector3d& Duv,
+                           Eigen::Vector3d& Dvv) const {
+  PatchBasis b;
+  family_->basis(face, u, v, b, true);
+  P = Du = Dv = Duu = Duv = Dvv = Eigen::Vector3d::Zero();
+  for (int i = 0; i < b.count; ++i) {
+    const Eigen::Vector3d q = patch_points_.row(b.index[i]).transpose();
+    P += b.wP[i] * q;
+    Du += b.wDu[i] * q;
+    Dv += b.wDv[i] * q;
+    Duu += b.wDuu[i] * q;
+    Duv += b.wDuv[i] * q;
+    Dvv += b.wDvv[i] * q;
+  }
+}
+
 void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV,
                            Points& P, Points& Du, Points& Dv) const {
   require(faces.size() == UV.rows(), "cage evaluate: faces and uv differ in length");

@@ -171,7 +171,7 @@ const SparseRows& CatmullClarkFamily::patch_points() const { return impl_->stenc
 int CatmullClarkFamily::base_face(int ptex_face) const { return impl_->ptex_base.at(size_t(ptex_face)); }
 int CatmullClarkFamily::first_ptex_face(int base_face) const { return impl_->first_ptex.at(size_t(base_face)); }
 
-void CatmullClarkFamily::basis(int face, double u, double v, PatchBasis& b) const {
+void CatmullClarkFamily::basis(int face, double u, double v, PatchBasis& b, bool second) const {
   require(face >= 0 && face < num_faces(), "catmull-clark cage: face index out of range");
   u = std::clamp(u, 0.0, 1.0);
   v = std::clamp(v, 0.0, 1.0);
@@ -179,7 +179,10 @@ void CatmullClarkFamily::basis(int face, double u, double v, PatchBasis& b) cons
   require(handle != nullptr, "catmull-clark cage: no patch at face " + std::to_string(face));
   const auto cvs = impl_->patches->GetPatchVertices(*handle);
   b.count = cvs.size();
-  impl_->patches->EvaluateBasis(*handle, u, v, b.wP, b.wDu, b.wDv);
+  if (second)
+    impl_->patches->EvaluateBasis(*handle, u, v, b.wP, b.wDu, b.wDv, b.wDuu, b.wDuv, b.wDvv);
+  else
+    impl_->patches->EvaluateBasis(*handle, u, v, b.wP, b.wDu, b.wDv);
   for (int i = 0; i < b.count; ++i) b.index[i] = cvs[i];
 }
 

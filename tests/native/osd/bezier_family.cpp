@@ -33,6 +33,21 @@ TEST(BezierFamily, MatchesBezierPatchAndInterpolatesCorners) {
       EXPECT_LT((p - P.row(k).transpose()).norm(), 1e-12);
       EXPECT_LT((du - Du.row(k).transpose()).norm(), 1e-11);
       EXPECT_LT((dv - Dv.row(k).transpose()).norm(), 1e-11);
+      Eigen::Vector3d q, qu, qv, quu, quv, qvv;
+      s.evaluate(f, uv(k, 0), uv(k, 1), q, qu, qv, quu, quv, qvv);
+      EXPECT_LT((quv - Duv.row(k).transpose()).norm(), 1e-10);
+      // Cubic in u: d2/du2 is linear in u, so a central difference of Du is exact up to rounding.
+      Eigen::Vector3d a, au, av, b, bu, bv;
+      s.evaluate(f, uv(k, 0) + 1e-4, uv(k, 1), a, au, av);
+      s.evaluate(f, uv(k, 0) - 1e-4, uv(k, 1), b, bu, bv);
+      if (uv(k, 0) > 1e-4 && uv(k, 0) < 1 - 1e-4) {
+        EXPECT_LT((quu - (au - bu) / 2e-4).norm(), 1e-7);
+      }
+      s.evaluate(f, uv(k, 0), uv(k, 1) + 1e-4, a, au, av);
+      s.evaluate(f, uv(k, 0), uv(k, 1) - 1e-4, b, bu, bv);
+      if (uv(k, 1) > 1e-4 && uv(k, 1) < 1 - 1e-4) {
+        EXPECT_LT((qvv - (av - bv) / 2e-4).norm(), 1e-7);
+      }
     }
     for (int c = 0; c < 4; ++c) {  // corner (u, v) = (i, j) is b_{3i, 3j}
       const int i = c & 1, j = c >> 1;

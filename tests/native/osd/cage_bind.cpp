@@ -38,7 +38,7 @@ TEST(CageBind, SurfacePointsBindWithZeroOffset) {
 
 // Offset coordinates are the closest-point vector in the (t, b, n) frame: its
 // length is the distance to the surface, no larger than a dense sampling finds,
-// and the vector is normal to the surface (near-zero t, b parts) away from face edges.
+// and the vector is normal to the surface (zero t, b parts) away from face edges.
 TEST(CageBind, OffsetsAreClosestPointDistances) {
   const auto cage = torus(6, 5, 0.1, 3);
   const CageSurface s(cage.family(), cage.points);
@@ -50,9 +50,8 @@ TEST(CageBind, OffsetsAreClosestPointDistances) {
     EXPECT_LE(d, brute + 1e-9);
     EXPECT_GT(d, brute - 0.05);  // the sampling's resolution
     const bool interior = b.uv.row(k).minCoeff() > 1e-9 && b.uv.row(k).maxCoeff() < 1 - 1e-9;
-    // Gauss-Newton converges linearly off the surface (rate ~ distance x curvature).
     if (interior) {
-      EXPECT_LT(b.offsets.row(k).head<2>().norm(), 1e-3 * std::max(1.0, d));
+      EXPECT_LT(b.offsets.row(k).head<2>().norm(), 1e-8 * std::max(1.0, d));
     }
     Eigen::Vector3d P, du, dv;
     s.evaluate(b.faces[k], b.uv(k, 0), b.uv(k, 1), P, du, dv);

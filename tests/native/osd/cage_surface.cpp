@@ -48,6 +48,17 @@ TEST(CageSurface, DerivativesMatchFiniteDifferences) {
       s.evaluate(f, u, v + h, a, x, x);
       s.evaluate(f, u, v - h, b, x, x);
       EXPECT_LT((dv - (a - b) / (2 * h)).norm(), 1e-5);
+      // Second derivatives against differences of the first ones.
+      Eigen::Vector3d q, qu, qv, quu, quv, qvv, au, av, bu, bv;
+      s.evaluate(f, u, v, q, qu, qv, quu, quv, qvv);
+      EXPECT_EQ(q, p);
+      s.evaluate(f, u + h, v, x, au, av);
+      s.evaluate(f, u - h, v, x, bu, bv);
+      EXPECT_LT((quu - (au - bu) / (2 * h)).norm(), 1e-4);
+      EXPECT_LT((quv - (av - bv) / (2 * h)).norm(), 1e-4);
+      s.evaluate(f, u, v + h, x, au, av);
+      s.evaluate(f, u, v - h, x, bu, bv);
+      EXPECT_LT((qvv - (av - bv) / (2 * h)).norm(), 1e-4);
       // The cube's limit surface lies strictly inside the cube, symmetric.
       EXPECT_LT(p.cwiseAbs().maxCoeff(), 1.0);
     }

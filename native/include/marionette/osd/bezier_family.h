@@ -19,7 +19,7 @@ class BezierFamily : public SurfaceFamily {
   int num_faces() const override { return num_patches_; }
   int num_controls() const override { return 16 * num_patches_; }
   const SparseRows& patch_points() const override { return identity_; }
-  void basis(int face, double u, double v, PatchBasis& b) const override;
+  void basis(int face, double u, double v, PatchBasis& b, bool second = false) const override;
 
  private:
   int num_patches_;

@@ -24,7 +24,7 @@ struct CageBinding {
 struct CageBindOptions {
   int grid = 8;        // samples per face side (>= 1)
   int candidates = 4;  // faces tried per vertex (>= 1)
-  int iterations = 16; // Gauss-Newton steps per candidate
+  int iterations = 16; // Newton steps per candidate
 };
 
 //   surface   the cage surface at its rest pose

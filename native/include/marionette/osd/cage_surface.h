@@ -21,13 +21,15 @@ using Params = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 // Sparse linear maps between point sets (rows: outputs, columns: inputs).
 using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-// Weights of position and first derivatives at one (face, u, v) over at most
-// 20 patch points (a Gregory basis patch has 20, B-spline and Bezier 16).
+// Weights of position and derivatives at one (face, u, v) over at most 20 patch
+// points (a Gregory basis patch has 20, B-spline and Bezier 16). The second
+// derivative weights are filled only when asked for.
 struct PatchBasis {
   static constexpr int capacity = 20;
   int count = 0;
   int index[capacity];
   double wP[capacity], wDu[capacity], wDv[capacity];
+  double wDuu[capacity], wDuv[capacity], wDvv[capacity];
 };
 
 // The topology half of a cage surface. Faces are ptex faces for Catmull-Clark
@@ -39,8 +41,9 @@ class SurfaceFamily {
   virtual int num_controls() const = 0;
   // #K by #C: the patch points as combinations of the control points.
   virtual const SparseRows& patch_points() const = 0;
-  // Basis at (face, u, v); u, v are clamped to [0, 1]. Thread-safe.
-  virtual void basis(int face, double u, double v, PatchBasis& b) const = 0;
+  // Basis at (face, u, v), with second derivatives when `second`; u, v are
+  // clamped to [0, 1]. Thread-safe.
+  virtual void basis(int face, double u, double v, PatchBasis& b, bool second = false) const = 0;
 };
 
 // Orthonormal frame at a surface point, the columns (t, b, n): t = Du / |Du|,
@@ -63,6 +66,9 @@ class CageSurface {
   // Position and partial derivatives at one (face, u, v). Thread-safe.
   void evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
                 Eigen::Vector3d& Dv) const;
+  // With second derivatives too (for Newton steps).
+  void evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du, Eigen::Vector3d& Dv,
+                Eigen::Vector3d& Duu, Eigen::Vector3d& Duv, Eigen::Vector3d& Dvv) const;
   // The same for many: faces #N, UV #N by 2; P, Du, Dv #N by 3 (sized here).
   void evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV, Points& P,
                 Points& Du, Points& Dv) const;

@@ -51,7 +51,7 @@ class CatmullClarkFamily : public SurfaceFamily {
   int num_faces() const override;
   int num_controls() const override;
   const SparseRows& patch_points() const override;
-  void basis(int face, double u, double v, PatchBasis& b) const override;
+  void basis(int face, double u, double v, PatchBasis& b, bool second = false) const override;
 
   // The cage face a ptex face belongs to, and the first ptex face of a cage face.
   int base_face(int ptex_face) const;
