@@ -9,12 +9,12 @@ using namespace marionette;
 using namespace marionette::rotation_testing;
 
 TEST(rotations_quat_axis_angle, matches_eigen) {
-  for (int n = 0; n < 1000; ++n) {
-    const Vec3<double> k = random_unit_vector();
-    const double angle = uniform(-2 * pi, 2 * pi);
-    const Quat<double> q = axis_angle_to_quat(k, angle);
-    const Eigen::Quaterniond e(Eigen::AngleAxisd(angle, k));
-    EXPECT_LT((q - Quat<double>(e.w(), e.x(), e.y(), e.z())).cwiseAbs().maxCoeff(), 1e-14);
+  // Eigen's quaternion of its own AngleAxis, over two full turns of angle
+  for (double angle = -2 * pi; angle < 2 * pi; angle += 0.004) {
+    const Eigen::AngleAxisd rotation(angle, random_unit_vector());
+    const Eigen::Quaterniond e(rotation);
+    EXPECT_LT((axis_angle_to_quat(rotation.axis(), angle) - Quat<double>(e.w(), e.x(), e.y(), e.z())).cwiseAbs().maxCoeff(),
+              1e-14);
   }
 }
 
