@@ -22,14 +22,17 @@ void validate(const Eigen::Ref<const Eigen::VectorXi>& offsets, const Eigen::Ref
   const Eigen::Index n = offsets.size() - 1;
   require(offsets[n] == bones.size(), "skin_influences: offsets ends at " + std::to_string(offsets[n]) +
                                           ", expected #I = " + std::to_string(bones.size()));
+  // Messages are built only on failure: these loops run over every influence.
   for (Eigen::Index v = 0; v < n; ++v)
-    require(offsets[v + 1] >= offsets[v], "skin_influences: offsets decrease at vertex " + std::to_string(v));
+    if (offsets[v + 1] < offsets[v])
+      throw invalid_input("skin_influences: offsets decrease at vertex " + std::to_string(v));
   for (Eigen::Index i = 0; i < bones.size(); ++i) {
-    require(bones[i] >= 0 && bones[i] < bone_count,
-            "skin_influences: bone index " + std::to_string(bones[i]) + " (influence " + std::to_string(i) +
-                ") is outside [0, " + std::to_string(bone_count) + ")");
-    require(std::isfinite(weights[i]), "skin_influences: weight " + std::to_string(i) + " is NaN or infinite");
-    require(weights[i] >= 0, "skin_influences: weight " + std::to_string(i) + " is negative");
+    if (bones[i] < 0 || bones[i] >= bone_count)
+      throw invalid_input("skin_influences: bone index " + std::to_string(bones[i]) + " (influence " +
+                          std::to_string(i) + ") is outside [0, " + std::to_string(bone_count) + ")");
+    if (!std::isfinite(weights[i]))
+      throw invalid_input("skin_influences: weight " + std::to_string(i) + " is NaN or infinite");
+    if (weights[i] < 0) throw invalid_input("skin_influences: weight " + std::to_string(i) + " is negative");
   }
 }
 
