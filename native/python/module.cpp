@@ -12,6 +12,7 @@ void bind_curves(py::module_& m);
 void bind_interpolation(py::module_& m);
 void bind_surfaces(py::module_& m);
 void bind_ffd(py::module_& m);
+void bind_cage(py::module_& m);
 void bind_skinning(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
@@ -26,5 +27,6 @@ PYBIND11_MODULE(native, m) {
   bind_interpolation(m);
   bind_surfaces(m);
   bind_ffd(m);
+  bind_cage(m);
   bind_skinning(m);
 }

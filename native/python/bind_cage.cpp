@@ -1,0 +1,159 @@
+// Bindings for spline cages (marionette/osd): a smooth parametric surface over a
+// control cage -- the Catmull-Clark limit of a polygon cage (OpenSubdiv) or
+// bicubic Bezier patches -- and the cage deformer built on it.
+//
+// Control points are any float array with last dimension 3 (copied to float64);
+// deformed mesh positions come back as float32 (#V, 3). Bad input raises
+// marionette.native.InvalidInput (a ValueError).
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+
+#include "arrays.h"
+#include "marionette/osd/bezier_family.h"
+#include "marionette/osd/cage_deform.h"
+#include "marionette/osd/cage_polygonise.h"
+#include "marionette/osd/catmull_clark_family.h"
+
+namespace py = pybind11;
+using namespace marionette;
+using namespace marionette::osd;
+using py::arg;
+
+namespace {
+
+using Family = std::shared_ptr<const SurfaceFamily>;
+
+Points points_of(const py::object& obj, const char* name) {
+  auto flat = py::module_::import("numpy").attr("reshape")(py::module_::import("numpy").attr("asarray")(obj, "float64"),
+                                                         py::make_tuple(-1, 3));
+  const auto b = bind::batch<double>(flat, {3}, name);
+  return Eigen::Map<const Points>(b.array.data(), b.size(), 3);
+}
+
+template <typename M>
+py::array_t<typename M::Scalar> to_numpy(const M& m) {
+  py::array_t<typename M::Scalar> out({py::ssize_t(m.rows()), py::ssize_t(m.cols())});
+  Eigen::Map<Eigen::Matrix<typename M::Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      out.mutable_data(), m.rows(), m.cols()) = m;
+  return out;
+}
+
+py::array_t<int> to_numpy(const Eigen::VectorXi& v) {
+  py::array_t<int> out(py::ssize_t(v.size()));
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+struct PyBinding {
+  Family family;
+  CageBinding binding;
+  py::array_t<float> deform(const py::object& controls) const {
+    const Points c = points_of(controls, "controls");
+    auto out = bind::output<float>(binding.faces.size(), {3}, false);
+    Eigen::Map<FloatPoints> view(out.mutable_data(), binding.faces.size(), 3);
+    {
+      py::gil_scoped_release release;
+      cage_deform(CageSurface(family, c), binding, view);
+    }
+    return out;
+  }
+};
+
+py::tuple evaluate_py(const Family& f, const py::object& controls, const py::object& faces, const py::object& uv) {
+  const CageSurface s(f, points_of(controls, "controls"));
+  const auto fa = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(faces);
+  require(bool(fa) && fa.ndim() == 1, "faces: expected a 1-d integer array");
+  const auto u = bind::batch<double>(uv, {2}, "uv");
+  require(u.size() == fa.shape(0), "faces and uv differ in length");
+  Points P, Du, Dv;
+  {
+    py::gil_scoped_release release;
+    s.evaluate(Eigen::Map<const Eigen::VectorXi>(fa.data(), fa.shape(0)),
+               Eigen::Map<const Params>(u.array.data(), u.size(), 2), P, Du, Dv);
+  }
+  return py::make_tuple(to_numpy(P), to_numpy(Du), to_numpy(Dv));
+}
+
+py::tuple polygonise_py(const Family& f, const py::object& controls, int n) {
+  const CageSurface s(f, points_of(controls, "controls"));
+  Points V;
+  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> Q;
+  Params UV;
+  Eigen::VectorXi faces;
+  {
+    py::gil_scoped_release release;
+    cage_polygonise(s, n, V, Q, UV, faces);
+  }
+  return py::make_tuple(to_numpy(V), to_numpy(Q), to_numpy(UV), to_numpy(faces));
+}
+
+PyBinding bind_py(const Family& f, const py::object& controls, const py::object& vertices, int grid, int candidates,
+                  int iterations) {
+  const CageSurface s(f, points_of(controls, "controls"));
+  const auto v = bind::batch<double>(vertices, {3}, "vertices");
+  CageBindOptions o;
+  o.grid = grid;
+  o.candidates = candidates;
+  o.iterations = iterations;
+  PyBinding out{f, {}};
+  {
+    py::gil_scoped_release release;
+    out.binding = cage_bind(s, Eigen::Map<const Points>(v.array.data(), v.size(), 3), o);
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_cage(py::module_& m) {
+  py::class_<SurfaceFamily, std::shared_ptr<SurfaceFamily>>(m, "CageSurface", R"doc(
+The topology of a spline cage. Faces are ptex faces (Catmull-Clark: a quad is one
+face, an n-gon or triangle n sub-faces) or Bezier patches, each over (u, v) in [0, 1]^2.
+Methods take the control points (num_controls, 3) (any shape ending in 3).)doc")
+      .def_property_readonly("num_faces", &SurfaceFamily::num_faces)
+      .def_property_readonly("num_controls", &SurfaceFamily::num_controls)
+      .def("evaluate", &evaluate_py, arg("controls"), arg("faces"), arg("uv"),
+           "Positions, d/du and d/dv (each (N, 3) float64) at faces (N,) and uv (N, 2).")
+      .def("polygonise", &polygonise_py, arg("controls"), arg("subdivisions"),
+           R"doc((vertices (F(n+1)^2, 3), quads (F n^2, 4), uv (F(n+1)^2, 2), faces (F(n+1)^2,)):
+each face sampled on an (n+1)^2 grid, vertices not welded across faces, uv per face.)doc")
+      .def("bind", &bind_py, arg("controls"), arg("vertices"), arg("grid") = 8, arg("candidates") = 4,
+           arg("iterations") = 16,
+           "Bind mesh vertices (V, 3) to their closest surface points; returns a CageBinding.");
+
+  py::class_<CatmullClarkFamily, SurfaceFamily, std::shared_ptr<CatmullClarkFamily>>(m, "CatmullClarkCage", R"doc(
+Catmull-Clark limit surface of a polygon cage, evaluated by OpenSubdiv.
+
+vertex_count, face_sizes (F,), face_vertices (sum of sizes,); crease_edges (E, 2)
+vertex pairs with crease_values (E,) in Blender's 0..1 edge crease, mapped to
+OpenSubdiv sharpness 10 * crease^2 as Blender's subsurf does. keep_corners=True is
+Blender's boundary_smooth='PRESERVE_CORNERS' (False: 'ALL'). Raises InvalidInput on
+non-manifold or malformed topology.)doc")
+      .def(py::init([](int nv, std::vector<int> sizes, std::vector<int> verts, std::vector<std::array<int, 2>> edges,
+                       std::vector<double> creases, int isolation, bool keep_corners) {
+             for (double& c : creases) {
+               require(std::isfinite(c) && c >= 0 && c <= 1, "crease_values: expected values in [0, 1]");
+               c = blender_crease_sharpness(c);
+             }
+             CatmullClarkOptions o;
+             o.isolation = isolation;
+             o.keep_corners = keep_corners;
+             return std::make_shared<CatmullClarkFamily>(nv, sizes, verts, edges, creases, o);
+           }),
+           arg("vertex_count"), arg("face_sizes"), arg("face_vertices"),
+           arg("crease_edges") = std::vector<std::array<int, 2>>{}, arg("crease_values") = std::vector<double>{},
+           arg("isolation") = 6, arg("keep_corners") = true)
+      .def("base_face", &CatmullClarkFamily::base_face, arg("ptex_face"));
+
+  py::class_<BezierFamily, SurfaceFamily, std::shared_ptr<BezierFamily>>(m, "BezierCage", R"doc(
+A cage of bicubic Bezier patches; controls are (patches, 4, 4, 3), b[f][i][j] with i along u.)doc")
+      .def(py::init<int>(), arg("patch_count"));
+
+  py::class_<PyBinding>(m, "CageBinding", "Mesh vertices bound to a cage surface (face, uv, offset in the (t, b, n) frame).")
+      .def("deform", &PyBinding::deform, arg("controls"), "Deformed vertex positions (V, 3) float32.")
+      .def_property_readonly("faces", [](const PyBinding& b) { return to_numpy(b.binding.faces); })
+      .def_property_readonly("uv", [](const PyBinding& b) { return to_numpy(b.binding.uv); })
+      .def_property_readonly("offsets", [](const PyBinding& b) { return to_numpy(b.binding.offsets); });
+}
