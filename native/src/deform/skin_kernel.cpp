@@ -88,7 +88,8 @@ void dqs_vertex(const Bones<T>& B, const int* bone, const float* weight, int beg
   for (int i = begin; i < end; ++i) {
     const T* q = B.dq.data() + 8 * static_cast<std::size_t>(bone[i]);
     const T dot = q[0] * pivot[0] + q[1] * pivot[1] + q[2] * pivot[2] + q[3] * pivot[3];
-    const T w = dot < 0 ? -static_cast<T>(weight[i]) : static_cast<T>(weight[i]);
+    // Branch-free: with bones spread over both hemispheres a branch mispredicts often.
+    const T w = std::copysign(static_cast<T>(weight[i]), dot);
     for (int j = 0; j < 8; ++j) c[j] += w * q[j];
   }
   Vec3<T> s(x[0], x[1], x[2]);
@@ -163,7 +164,8 @@ void skin_range(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eig
   }
 }
 
-// Chunks of 1024 vertices: amortise the call, yet balance the two threads.
+// Chunks of 1024 vertices handed out dynamically: the threads stay balanced
+// when some of them are slowed (other work on the cores, uneven influence counts).
 constexpr Eigen::Index kChunk = 1024;
 
 template <typename T, int Mode>
@@ -171,7 +173,7 @@ void run(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eigen::Ind
   auto range = normals ? (stretch ? &skin_range<T, Mode, true, true> : &skin_range<T, Mode, true, false>)
                        : (stretch ? &skin_range<T, Mode, false, true> : &skin_range<T, Mode, false, false>);
   const Eigen::Index chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static) if (chunks > 1)
+#pragma omp parallel for schedule(dynamic) if (chunks > 1)
   for (Eigen::Index c = 0; c < chunks; ++c) range(B, W, io, c * kChunk, std::min(n, (c + 1) * kChunk));
 }
 
