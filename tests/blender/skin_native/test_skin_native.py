@@ -38,32 +38,25 @@ BONES = 10
 
 
 def clear_scene():
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    for block in (bpy.data.meshes, bpy.data.armatures):
+    for block in (bpy.data.objects, bpy.data.meshes, bpy.data.armatures):
         for item in list(block):
             block.remove(item)
 
 
-def positions(mesh):
-    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3)
+def vertex_rows(mesh, attribute="co"):
+    """(V, 3) float32 per-vertex `co` or `normal`, by the fast float32 foreach_get."""
+    flat = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    mesh.vertices.foreach_get(attribute, flat)
+    return flat.reshape(-1, 3)
 
 
-def vertex_normals(mesh):
-    n = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("normal", n)
-    return n.reshape(-1, 3)
-
-
-def evaluated(obj, what=positions):
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    ev = obj.evaluated_get(depsgraph)
-    mesh = ev.to_mesh()
-    out = what(mesh).copy()
-    ev.to_mesh_clear()
-    return out
+def evaluated(obj, attribute="co"):
+    """vertex_rows of the mesh after the modifier stack."""
+    ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    try:
+        return vertex_rows(ev.to_mesh(), attribute).copy()
+    finally:
+        ev.to_mesh_clear()
 
 
 def make_armature():
@@ -187,7 +180,7 @@ def test_the_table_matches_the_dense_form_and_blenders_groups(native, scene):
 def test_lbs_matches_the_armature_modifier(native, scene, rng, dtype):
     obj, arm_obj, _, _ = scene
     pose(arm_obj, rng, max_angle=0.8, reach=0.3)
-    rest = positions(obj.data)
+    rest = vertex_rows(obj.data)
     want = evaluated(obj)
     assert np.abs(want - rest).max() > 0.2  # the pose really deforms the mesh
     W = influences_from_groups(native, obj)
@@ -202,7 +195,7 @@ def test_dqs_matches_preserve_volume_for_rigid_poses(native, scene, rng):
     obj.scale = (1.3, 1.3, 1.3)  # a similarity: Blender's armature space and ours agree
     obj.modifiers["Armature"].use_deform_preserve_volume = True
     pose(arm_obj, rng, max_angle=0.35, reach=0.3)
-    rest = positions(obj.data)
+    rest = vertex_rows(obj.data)
     want = evaluated(obj)
     W = influences_from_groups(native, obj)
     M = skin_matrices(native, obj, arm_obj)
@@ -221,7 +214,7 @@ def test_scaled_bones_single_influences_follow_their_bone(native, scene, rng):
     obj.modifiers["Armature"].use_deform_preserve_volume = True
     pose(arm_obj, rng, max_angle=0.35, reach=0.2,
          scale=lambda name: rng.uniform(0.6, 1.6, 3) if int(name[4:]) % 2 else (1.0, 1.0, 1.0))
-    rest = positions(obj.data)
+    rest = vertex_rows(obj.data)
     want = evaluated(obj)
     W = influences_from_groups(native, obj)
     M = skin_matrices(native, obj, arm_obj)
@@ -248,12 +241,12 @@ def test_normals_of_a_rigidly_moved_mesh_are_blenders(native, scene, rng, kernel
     obj.vertex_groups.new(name="bone4").add(list(range(len(obj.data.vertices))), 0.6, 'REPLACE')
     obj.modifiers["Armature"].use_deform_preserve_volume = kernel == "dqs"
     pose(arm_obj, rng, max_angle=0.35, reach=0.3)
-    rest, normals = positions(obj.data), vertex_normals(obj.data)
+    rest, normals = vertex_rows(obj.data), vertex_rows(obj.data, "normal")
     W = influences_from_groups(native, obj)
     got, got_n = getattr(native, kernel)(rest, skin_matrices(native, obj, arm_obj), W, normals=normals)
     assert np.abs(got - evaluated(obj)).max() < 1e-4
     assert np.abs(np.linalg.norm(got_n, axis=1) - 1).max() < 1e-6
-    assert np.abs(got_n - evaluated(obj, vertex_normals)).max() < 1e-4
+    assert np.abs(got_n - evaluated(obj, "normal")).max() < 1e-4
     assert np.abs(got_n - normals).max() > 0.05  # they did turn
 
 

@@ -21,28 +21,12 @@ using marionette::StretchRows;
 using namespace skin_testing;
 
 template <typename T>
-class Dqs : public ::testing::Test {
- protected:
-  static double tol() { return std::is_same_v<T, float> ? 2e-5 : 1e-12; }
-};
-using Scalars = ::testing::Types<float, double>;
+class Dqs : public KernelTest<T> {};
 TYPED_TEST_SUITE(Dqs, Scalars);
 
 template <typename T>
 SkinRows<T> run(const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
-  SkinRows<T> U(V.rows(), 3);
-  dqs<T>(V, M, W, U);
-  return U;
-}
-
-template <typename T>
-SkinRows<double> mapped(const SkinRows<T>& V, const Mat4& m) {
-  return (V.template cast<double>().rowwise().homogeneous() * m.transpose()).template leftCols<3>();
-}
-
-template <typename T>
-double max_error(const SkinRows<T>& U, const SkinRows<double>& want) {
-  return (U.template cast<double>() - want).cwiseAbs().maxCoeff();
+  return skinned<T>([](auto&&... a) { dqs<T>(a...); }, V, M, W);
 }
 
 TYPED_TEST(Dqs, RestPoseIsTheIdentity) {
@@ -176,23 +160,9 @@ TYPED_TEST(Dqs, TheSignOfEachDualQuaternionDoesNotMatter) {
 
 TYPED_TEST(Dqs, RigidPosesKeepDistancesToASingleInfluenceBone) {
   using T = TypeParam;
-  std::mt19937 gen(26);
-  std::vector<Mat4> mats;
-  for (int b = 0; b < 6; ++b) mats.push_back(random_rigid(gen));
-  const SkinInfluences W = random_influences(gen, 400, 6, 6).build(6);
-  const SkinRows<T> V = random_points<T>(gen, 400);
-  const SkinRows<T> U = run<T>(V, to_rows(mats), W);
-  const Eigen::Vector3d head(-0.4, 0.1, 0.7);
-  int checked = 0;
-  for (Eigen::Index v = 0; v < 400; ++v) {
-    if (W.offsets()[v + 1] - W.offsets()[v] != 1) continue;
-    const Mat4& m = mats[W.bones()[W.offsets()[v]]];
-    const double rest = (row3<T>(V, v) - head).norm();
-    const double posed = (row3<T>(U, v) - (m * head.homogeneous()).head<3>()).norm();
-    EXPECT_NEAR(posed, rest, this->tol() * 10);
-    ++checked;
-  }
-  EXPECT_GT(checked, 30);
+  expect_single_bone_distances_kept<T>(
+      [](const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W, SkinRows<T>& U) { dqs<T>(V, M, W, U); }, 26,
+      this->tol() * 10);
 }
 
 TYPED_TEST(Dqs, NormalsAreUnitAndRotatedForASingleBone) {

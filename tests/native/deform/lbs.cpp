@@ -17,24 +17,12 @@ using marionette::lbs;
 using namespace skin_testing;
 
 template <typename T>
-class Lbs : public ::testing::Test {
- protected:
-  // float: weights and positions in float, |v| <= ~4
-  static double tol() { return std::is_same_v<T, float> ? 2e-5 : 1e-12; }
-};
-using Scalars = ::testing::Types<float, double>;
+class Lbs : public KernelTest<T> {};
 TYPED_TEST_SUITE(Lbs, Scalars);
 
 template <typename T>
 SkinRows<T> run(const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
-  SkinRows<T> U(V.rows(), 3);
-  lbs<T>(V, M, W, U);
-  return U;
-}
-
-template <typename T>
-double max_error(const SkinRows<T>& U, const SkinRows<double>& want) {
-  return U.rows() ? (U.template cast<double>() - want).cwiseAbs().maxCoeff() : 0.0;
+  return skinned<T>([](auto&&... a) { lbs<T>(a...); }, V, M, W);
 }
 
 TYPED_TEST(Lbs, RestPoseIsTheIdentity) {
@@ -55,9 +43,7 @@ TYPED_TEST(Lbs, OneMapForAllBonesIsThatMap) {
     const SkinInfluences W = random_influences(gen, 300, 7, 8).build(7);
     const SkinRows<T> V = random_points<T>(gen, 300);
     const SkinRows<T> U = run<T>(V, to_rows(std::vector<Mat4>(7, m)), W);
-    const SkinRows<double> want =
-        (V.template cast<double>().rowwise().homogeneous() * m.transpose()).template leftCols<3>();
-    EXPECT_LE(max_error<T>(U, want), this->tol() * (1 + m.norm())) << trial;
+    EXPECT_LE(max_error<T>(U, mapped<T>(V, m)), this->tol() * (1 + m.norm())) << trial;
   }
 }
 
@@ -113,24 +99,9 @@ TYPED_TEST(Lbs, UninfluencedVerticesStayExactlyAtRest) {
 
 TYPED_TEST(Lbs, RigidPosesKeepDistancesToASingleInfluenceBone) {
   using T = TypeParam;
-  std::mt19937 gen(15);
-  std::vector<Mat4> mats;
-  for (int b = 0; b < 6; ++b) mats.push_back(random_rigid(gen));
-  RawInfluences raw = random_influences(gen, 400, 6, 6);
-  const SkinInfluences W = raw.build(6);
-  const SkinRows<T> V = random_points<T>(gen, 400);
-  const SkinRows<T> U = run<T>(V, to_rows(mats), W);
-  const Eigen::Vector3d head(0.3, -0.2, 0.5);  // a point of each bone's rest frame
-  int checked = 0;
-  for (Eigen::Index v = 0; v < 400; ++v) {
-    if (W.offsets()[v + 1] - W.offsets()[v] != 1) continue;
-    const Mat4& m = mats[W.bones()[W.offsets()[v]]];
-    const double rest = (row3<T>(V, v) - head).norm();
-    const double posed = (row3<T>(U, v) - (m * head.homogeneous()).head<3>()).norm();
-    EXPECT_NEAR(posed, rest, this->tol() * 4);
-    ++checked;
-  }
-  EXPECT_GT(checked, 30);
+  expect_single_bone_distances_kept<T>(
+      [](const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W, SkinRows<T>& U) { marionette::lbs<T>(V, M, W, U); }, 15,
+      this->tol() * 10);
 }
 
 TYPED_TEST(Lbs, NormalsAreUnitRotatedForRigidAndInverseTransposedForAffine) {

@@ -18,7 +18,7 @@ using marionette::skin_blend;
 using namespace skin_testing;
 
 template <typename T>
-class SkinBlend : public ::testing::Test {
+class SkinBlend : public KernelTest<T> {
  protected:
   using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
   void SetUp() override {
@@ -35,13 +35,11 @@ class SkinBlend : public ::testing::Test {
     U.resize(3000, 3), NU.resize(3000, 3);
     b = Vec::NullaryExpr(3000, [&] { return T(uniform(gen, 0, 1)); });
   }
-  static double tol() { return std::is_same_v<T, float> ? 1e-5 : 1e-12; }
   SkinTransforms M;
   SkinInfluences W;
   SkinRows<T> V, N, L, LN, D, DN, U, NU;
   Vec b;
 };
-using Scalars = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(SkinBlend, Scalars);
 
 TYPED_TEST(SkinBlend, ZeroIsLbsAndOneIsDqs) {

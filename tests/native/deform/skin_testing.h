@@ -3,6 +3,8 @@
 // cylinder, and reference LBS / DQS written independently of the kernels (per
 // influence 4x4 products; Eigen::Quaternion algebra, the translation read off
 // 2 qe q0*, and the polar decomposition from the eigenvectors of A^T A).
+#include <gtest/gtest.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -149,6 +151,57 @@ inline Cylinder cylinder(double radius, double length, int rings, int segments) 
 template <typename T>
 Eigen::Vector3d row3(const SkinRows<T>& X, Eigen::Index v) {
   return X.row(v).template cast<double>().transpose();
+}
+
+// The typed fixture of the kernel suites: tol() is the tolerance for positions
+// of magnitude ~1..5, float32 or float64 rounding.
+template <typename T>
+struct KernelTest : ::testing::Test {
+  static double tol() { return std::is_same_v<T, float> ? 2e-5 : 1e-12; }
+};
+using Scalars = ::testing::Types<float, double>;
+
+// skin(V, M, W, U) into a new U.
+template <typename T, typename Skin>
+SkinRows<T> skinned(Skin skin, const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
+  SkinRows<T> U(V.rows(), 3);
+  skin(V, M, W, U);
+  return U;
+}
+
+template <typename T>
+double max_error(const SkinRows<T>& U, const SkinRows<double>& want) {
+  return U.rows() ? (U.template cast<double>() - want).cwiseAbs().maxCoeff() : 0.0;
+}
+
+// Every row of V through the affine map m.
+template <typename T>
+SkinRows<double> mapped(const SkinRows<T>& V, const Mat4& m) {
+  return (V.template cast<double>().rowwise().homogeneous() * m.transpose()).template leftCols<3>();
+}
+
+// Under random rigid bones, each vertex with a single influence keeps its
+// distance to a point fixed in that bone. skin(V, M, W, U) is lbs or dqs.
+template <typename T, typename Skin>
+void expect_single_bone_distances_kept(Skin skin, unsigned seed, double tol) {
+  std::mt19937 gen(seed);
+  std::vector<Mat4> mats;
+  for (int b = 0; b < 6; ++b) mats.push_back(random_rigid(gen));
+  const SkinInfluences W = random_influences(gen, 400, 6, 6).build(6);
+  const SkinRows<T> V = random_points<T>(gen, 400);
+  SkinRows<T> U(400, 3);
+  skin(V, to_rows(mats), W, U);
+  const Eigen::Vector3d head(-0.4, 0.1, 0.7);
+  int checked = 0;
+  for (Eigen::Index v = 0; v < 400; ++v) {
+    if (W.offsets()[v + 1] - W.offsets()[v] != 1) continue;
+    const Mat4& m = mats[W.bones()[W.offsets()[v]]];
+    const double rest = (row3<T>(V, v) - head).norm();
+    const double posed = (row3<T>(U, v) - (m * head.homogeneous()).head<3>()).norm();
+    EXPECT_NEAR(posed, rest, tol);
+    ++checked;
+  }
+  EXPECT_GT(checked, 30);
 }
 
 // ---- references -------------------------------------------------------------
