@@ -57,12 +57,27 @@ class Solver {
   SolveResult<T> run(Vector<T> angles) {
     const bool pull = o_.rest_pull > T(0);
     T last_change = std::numeric_limits<T>::infinity();
+    // Backtracking: a step that made the error worse is taken back and tried again with
+    // half the target step (near singular poses, pinv and DLS overshoot and oscillate
+    // otherwise); each success doubles the step again, up to max_target_step.
+    T trust = 1, best = std::numeric_limits<T>::infinity();
+    Vector<T> kept = angles;
     int it = 0;
     for (;; ++it) {
       detail::pose_chain<T>(chain_, angles, pose_);
-      residual();
+      residual(trust);
       const bool reached = error_ <= o_.tolerance && angle_error_ <= o_.orientation_tolerance;
       if (reached && (!pull || last_change < o_.rest_tolerance)) break;
+      if (!reached && merit_ > best && trust > min_trust) {
+        angles = kept;
+        trust /= 2;
+        detail::pose_chain<T>(chain_, angles, pose_);
+        residual(trust);
+      } else {
+        trust = std::min(T(1), 2 * trust);
+        kept = angles;
+        best = merit_;
+      }
       if (it == o_.max_iterations || last_change == T(0) || free_.empty()) break;
       last_change = iterate(angles);
     }
@@ -77,8 +92,9 @@ class Solver {
  private:
   using Jacobian = Eigen::Matrix<T, K, Eigen::Dynamic>;
 
-  // dx = target - end, with the weighted rotation vector below it, clamped to max_target_step.
-  void residual() {
+  // dx = target - end, with the weighted rotation vector below it, clamped to trust *
+  // max_target_step; merit_ is |dx|^2 before the clamp.
+  void residual(T trust) {
     dx_.template head<3>() = target_ - pose_.end();
     error_ = dx_.template head<3>().norm();
     angle_error_ = 0;
@@ -87,7 +103,8 @@ class Solver {
       angle_error_ = r.norm();
       dx_.template tail<3>() = r * (o_.orientation_weight * reach_);
     }
-    const T limit = o_.max_target_step * reach_, norm = dx_.norm();
+    merit_ = dx_.squaredNorm();
+    const T limit = trust * o_.max_target_step * reach_, norm = std::sqrt(merit_);
     if (norm > limit) dx_ *= limit / norm;
   }
 
@@ -125,8 +142,8 @@ class Solver {
         if (!active_(j) || !chain_.limited(k)) continue;
         const T next = angles(k) + work_(j);
         if (next >= chain_.min(k) && next <= chain_.max(k)) continue;
-        const T moved = std::clamp(next, chain_.min(k), chain_.max(k)) - angles(k);
-        angles(k) += moved;
+        const T limit = std::clamp(next, chain_.min(k), chain_.max(k)), moved = limit - angles(k);
+        angles(k) = limit;
         change = std::max(change, std::abs(moved));
         dx -= J_.col(j) * (moved / weight_(j));
         J_.col(j).setZero();
@@ -179,6 +196,9 @@ class Solver {
           const T region = o_.singular_region * reach_;
           const T smin2 = s2_.minCoeff();
           lambda2 = smin2 < region * region ? lambda2 * (T(1) - smin2 / (region * region)) : T(0);
+          // Error-based (Sugihara 2011, Levenberg-Marquardt): far from the target, and for
+          // targets out of reach, the step turns toward the gradient and stops overshooting.
+          lambda2 += o_.error_damping * o_.error_damping * dx.squaredNorm();
         }
         Task d;
         const T cut = (o_.rcond * o_.rcond) * s2_.maxCoeff();
@@ -242,7 +262,8 @@ class Solver {
   Eigen::Array<bool, Eigen::Dynamic, 1> active_;
   Jacobian J_;
   Task dx_;
-  T error_ = 0, angle_error_ = 0;
+  T error_ = 0, angle_error_ = 0, merit_ = 0;
+  static constexpr T min_trust = T(1) / T(1 << 20);
   Pose<T> pose_;
   Eigen::SelfAdjointEigenSolver<TaskMatrix> eig_;
   Task s2_, pinv_;
@@ -255,6 +276,7 @@ void require_options(const Chain<T>& chain, const JacobianOptions<T>& o) {
   require(o.max_iterations >= 0, "jacobian_ik: max_iterations must be >= 0");
   require(finite_at_least(o.tolerance, 0), "jacobian_ik: tolerance must be >= 0");
   require(finite_at_least(o.damping, 0), "jacobian_ik: damping must be >= 0");
+  require(finite_at_least(o.error_damping, 0), "jacobian_ik: error_damping must be >= 0");
   require(finite_at_least(o.singular_region, 0), "jacobian_ik: singular_region must be >= 0");
   require(finite_at_least(o.rcond, 0), "jacobian_ik: rcond must be >= 0");
   require(std::isfinite(o.sdls_max_angle) && o.sdls_max_angle > 0, "jacobian_ik: sdls_max_angle must be > 0");

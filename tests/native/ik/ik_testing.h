@@ -37,6 +37,10 @@ enum class Joints {
             // knees, and limited ball joints with Y locked
 };
 
+inline const char* joint_kind(Joints j) {
+  return j == Joints::free ? " free" : j == Joints::limited ? " limited" : " mixed";
+}
+
 // A chain of n bones, lengths in [0.5, 1.5], rest rotations within rest_angle of the
 // identity, rest offsets up to `offset` long, root placed at random.
 inline Chain random_chain(std::mt19937& gen, int n, Joints joints, double rest_angle = 0.3, double offset = 0.0) {

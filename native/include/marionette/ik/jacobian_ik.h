@@ -5,9 +5,11 @@
 //
 // Each iteration poses the chain, takes the error dx = target - end (clamped to
 // max_target_step; with a target rotation also the rotation vector to it, weighted)
-// and solves J dtheta = dx with J the Jacobian (jacobian.h) restricted to the active
-// DOFs: locked DOFs are dropped, and a DOF resting on a limit while the gradient
-// J^T dx pushes it further out is saturated, its column removed for that iteration.
+// and solves J dtheta = dx with J the Jacobian (jacobian.h) of the unlocked DOFs
+// (locked columns are dropped). Limits use the clamping loop (Baerlocher & Boulic
+// 2004): every DOF the step would carry past a limit is moved onto it, its share
+// J_k dtheta_k is taken off dx, its column removed, and the rest solved again, so
+// the free DOFs make up for the saturated ones within the same iteration.
 // Stiffness weights the columns: J W with W = diag(1 - stiffness), dtheta = W y.
 //   left_pinv:  y = (J^T J)^+ J^T dx, the minimum-norm least-squares solution, from a
 //               CompleteOrthogonalDecomposition of J itself (never forming J^T J).
@@ -17,7 +19,9 @@
 //   dls:        y = J^T (J J^T + lambda^2 I)^-1 dx. With adaptive_damping, lambda^2 =
 //               damping^2 (1 - (sigma_min / singular_region)^2) while the smallest
 //               singular value sigma_min of J is below singular_region and 0 above
-//               (Nakamura & Hanafusa; Maciejewski), else lambda = damping throughout.
+//               (Nakamura & Hanafusa; Maciejewski), plus (error_damping |dx|)^2 with the
+//               clamped error (after Sugihara 2011: Levenberg-Marquardt, robust for targets out
+//               of reach); without adaptive_damping lambda = damping throughout.
 //   sdls:       Buss & Kim's selectively damped least squares: each singular
 //               component's step is clamped by its own bound gamma_i = min(1, N_i / M_i)
 //               sdls_max_angle, the sum by sdls_max_angle.
@@ -27,8 +31,8 @@
 // the end effector to first order. J^+ here is always the exact (truncated)
 // pseudo-inverse, so that I - J^+ J is a true projector. Iterations then go on past
 // the tolerance until the whole step is below rest_tolerance.
-// Every step is scaled so that no DOF moves more than max_step_angle, then the
-// angles are clamped to their limits.
+// Every step is scaled so that no DOF moves more than max_step_angle. A step that
+// increases the error is taken back and retried with half the target step.
 #include <Eigen/Core>
 
 #include <optional>
@@ -47,7 +51,8 @@ struct JacobianOptions {
   int max_iterations = 100;
   T tolerance = T(1e-4);              // end effector distance to stop at (chain-space units)
   T damping = T(0.05);                // dls: lambda, as a fraction of the reach
-  bool adaptive_damping = true;       // dls: lambda from the smallest singular value (see above)
+  bool adaptive_damping = true;       // dls: lambda from the smallest singular value and the error (see above)
+  T error_damping = T(0.5);           // dls, adaptive: lambda^2 also grows by (error_damping |dx|)^2
   T singular_region = T(0.05);        // dls: sigma_min below which damping sets in, fraction of the reach
   T rcond = T(1e-6);                  // pinv: relative singular value cut-off
   T sdls_max_angle = T(0.785398163397448);  // sdls: gamma_max (Buss & Kim: pi/4)
