@@ -14,6 +14,7 @@ void bind_surfaces(py::module_& m);
 void bind_ffd(py::module_& m);
 void bind_cage(py::module_& m);
 void bind_skinning(py::module_& m);
+void bind_ik(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
   m.doc() = "Marionette's native kernels: animation math, deformers and IK solvers.";
@@ -29,4 +30,5 @@ PYBIND11_MODULE(native, m) {
   bind_ffd(m);
   bind_cage(m);
   bind_skinning(m);
+  bind_ik(m);
 }
