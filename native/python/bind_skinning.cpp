@@ -293,7 +293,9 @@ stretch (B, 3, 3): S, exactly the identity for rigid bones).)doc");
   def_skin(m, "dqs", Kind::dqs,
                  (std::string("Dual quaternion skinning (Kavan et al. 2008), signs taken against each vertex's\n"
                               "largest-weight bone; non-rigid bones as Maya's dqsSupportNonRigid: the\n"
-                              "weighted mean stretch is applied first, then the blended rigid motion.\n") +
+                              "weighted mean stretch is applied first, then the blended rigid motion.\n"
+                              "Blender's preserve-volume blends in armature space: where the mesh -> armature\n"
+                              "map is not a similarity, pass rest and matrices in armature space to match it.\n") +
                   kShapes)
                      .c_str());
   m.def(

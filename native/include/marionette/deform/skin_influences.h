@@ -6,8 +6,8 @@
 // Vertex v is influenced by bones()[offsets()[v] .. offsets()[v+1]) with the
 // matching weights(). A fixed k per vertex (Blender's usual "limit total" of 4)
 // is the special case offsets = (0, k, 2k, ...); the kernels run the same loop
-// either way (bench/native/skinning.cpp measured a separate dense #V by k layout
-// at no gain: the loop is bound by memory traffic, which is the same).
+// either way: a kernel specialised for a dense #V by 4 layout (k fixed at compile
+// time, offsets not read) measured no faster at 1M vertices x 4 influences.
 #include <Eigen/Core>
 
 namespace marionette {
