@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "ik_detail.h"
 #include "marionette/error.h"
 #include "marionette/math/rotation_checks.h"
 
@@ -93,30 +94,32 @@ template <typename T>
 void validate_chain(const Chain<T>& chain) {
   const Eigen::Index n = chain.bones(), dofs = chain.dofs();
   require(n > 0, "ik chain: needs at least one bone");
-  require(Eigen::Index(chain.rest_rotation.size()) == n && Eigen::Index(chain.rest_offset.size()) == n,
-          "ik chain: " + std::to_string(chain.rest_rotation.size()) + " rest rotations and " +
-              std::to_string(chain.rest_offset.size()) + " rest offsets for " + std::to_string(n) + " bones");
-  require(chain.locked.size() == dofs && chain.limited.size() == dofs && chain.min.size() == dofs &&
-              chain.max.size() == dofs && chain.stiffness.size() == dofs,
-          "ik chain: locked, limited, min, max and stiffness must each have 3 entries per bone (" +
-              std::to_string(dofs) + ")");
+  if (!(Eigen::Index(chain.rest_rotation.size()) == n && Eigen::Index(chain.rest_offset.size()) == n))
+    throw invalid_input("ik chain: " + std::to_string(chain.rest_rotation.size()) + " rest rotations and " +
+                        std::to_string(chain.rest_offset.size()) + " rest offsets for " + std::to_string(n) +
+                        " bones");
+  if (!(chain.locked.size() == dofs && chain.limited.size() == dofs && chain.min.size() == dofs &&
+        chain.max.size() == dofs && chain.stiffness.size() == dofs))
+    throw invalid_input("ik chain: locked, limited, min, max and stiffness must each have 3 entries per bone (" +
+                        std::to_string(dofs) + ")");
+  // Messages are built only on failure: solvers validate on every call.
   for (Eigen::Index i = 0; i < n; ++i) {
-    const std::string bone = "ik chain: bone " + std::to_string(i);
-    require(std::isfinite(chain.length(i)) && chain.length(i) > T(0),
-            bone + " has length " + format_number(double(chain.length(i))) + ": lengths must be > 0");
-    require(chain.rest_offset[i].allFinite(), bone + ": rest offset contains NaN or infinite values");
-    require(rotation_defect(chain.rest_rotation[i]) <= rotation_tolerance<T>(),
-            bone + ": rest rotation is not a rotation matrix");
+    const auto bone = [i] { return "ik chain: bone " + std::to_string(i); };
+    if (!(std::isfinite(chain.length(i)) && chain.length(i) > T(0)))
+      throw invalid_input(bone() + " has length " + format_number(double(chain.length(i))) + ": lengths must be > 0");
+    if (!chain.rest_offset[i].allFinite()) throw invalid_input(bone() + ": rest offset contains NaN or infinite values");
+    if (!(rotation_defect(chain.rest_rotation[i]) <= rotation_tolerance<T>()))
+      throw invalid_input(bone() + ": rest rotation is not a rotation matrix");
   }
   static const char* axis_names[] = {"x", "y", "z"};
   for (Eigen::Index k = 0; k < dofs; ++k) {
-    const std::string dof = "ik chain: bone " + std::to_string(k / 3) + " axis " + axis_names[k % 3];
-    require(std::isfinite(chain.min(k)) && std::isfinite(chain.max(k)), dof + ": limits must be finite");
-    require(!chain.limited(k) || chain.min(k) <= chain.max(k),
-            dof + ": limit min " + format_number(double(chain.min(k))) + " exceeds max " +
-                format_number(double(chain.max(k))));
-    require(chain.stiffness(k) >= T(0) && chain.stiffness(k) < T(1),
-            dof + ": stiffness " + format_number(double(chain.stiffness(k))) + " is outside [0, 1)");
+    const auto dof = [k] { return "ik chain: bone " + std::to_string(k / 3) + " axis " + axis_names[k % 3]; };
+    if (!(std::isfinite(chain.min(k)) && std::isfinite(chain.max(k)))) throw invalid_input(dof() + ": limits must be finite");
+    if (chain.limited(k) && !(chain.min(k) <= chain.max(k)))
+      throw invalid_input(dof() + ": limit min " + format_number(double(chain.min(k))) + " exceeds max " +
+                          format_number(double(chain.max(k))));
+    if (!(chain.stiffness(k) >= T(0) && chain.stiffness(k) < T(1)))
+      throw invalid_input(dof() + ": stiffness " + format_number(double(chain.stiffness(k))) + " is outside [0, 1)");
   }
 }
 

@@ -37,9 +37,10 @@ void pose_chain(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles
 
 template <typename T>
 void require_angles(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles, const char* what) {
-  require(angles.size() == chain.dofs(), std::string(what) + ": expected " + std::to_string(chain.dofs()) +
-                                             " angles (3 per bone), got " + std::to_string(angles.size()));
-  require(angles.allFinite(), std::string(what) + " contains NaN or infinite values");
+  if (angles.size() != chain.dofs())
+    throw invalid_input(std::string(what) + ": expected " + std::to_string(chain.dofs()) +
+                        " angles (3 per bone), got " + std::to_string(angles.size()));
+  if (!angles.allFinite()) throw invalid_input(std::string(what) + " contains NaN or infinite values");
 }
 
 template <typename T>

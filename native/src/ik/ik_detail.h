@@ -11,6 +11,17 @@
 #include "marionette/ik/forward_kinematics.h"
 #include "marionette/ik/solve_result.h"
 
+namespace marionette::ik {
+
+// Solvers validate on every call: a literal message costs nothing until it is thrown
+// (marionette::require takes a std::string, built on every call).
+inline void require(bool condition, const char* message) {
+  if (!condition) throw invalid_input(message);
+}
+using marionette::require;
+
+}  // namespace marionette::ik
+
 namespace marionette::ik::detail {
 
 // forward_kinematics without validation (the caller validated chain and angles).
@@ -24,7 +35,7 @@ void require_angles(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& an
 // Throw unless the point is finite.
 template <typename T>
 void require_point(const Vec3<T>& p, const char* what) {
-  require(p.allFinite(), std::string(what) + " contains NaN or infinite values");
+  if (!p.allFinite()) throw invalid_input(std::string(what) + " contains NaN or infinite values");
 }
 
 // DOF k's value clamped to its limits (locked DOFs are left where they are).

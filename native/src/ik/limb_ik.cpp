@@ -62,7 +62,8 @@ template <typename T>
 SolveResult<T> limb_ik(const Chain<T>& chain, const Vec3<T>& target, const std::optional<Vec3<T>>& pole,
                        const Eigen::Ref<const Vector<T>>& angles0, const LimbOptions<T>& options) {
   validate_chain(chain);
-  require(chain.bones() == 2, "limb_ik: needs a chain of exactly 2 bones, got " + std::to_string(chain.bones()));
+  if (chain.bones() != 2)
+    throw invalid_input("limb_ik: needs a chain of exactly 2 bones, got " + std::to_string(chain.bones()));
   detail::require_point(target, "limb_ik: target");
   if (pole) detail::require_point(*pole, "limb_ik: pole");
   require(options.bend_axis == 0 || options.bend_axis == 2, "limb_ik: bend_axis must be 0 (X) or 2 (Z)");

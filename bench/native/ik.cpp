@@ -1,0 +1,96 @@
+// Google Benchmark of the IK solvers: one solve to a typical reachable target (the end
+// effector of random angles in [-0.8, 0.8], from the rest pose), tolerance 1e-4 of the
+// reach, for chains of 2 (limb), 10, 30 and 100 free ball-joint bones. Targets cycle
+// through a fixed set of 64 so that the time is an average over targets.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "marionette/ik/ccd.h"
+#include "marionette/ik/forward_kinematics.h"
+#include "marionette/ik/jacobian_ik.h"
+#include "marionette/ik/limb_ik.h"
+
+namespace {
+
+namespace ik = marionette::ik;
+
+struct Case {
+  ik::Chain<double> chain;
+  std::vector<Eigen::Vector3d> targets;
+};
+
+Case make_case(int bones) {
+  std::mt19937 gen(bones);
+  std::uniform_real_distribution<double> angle(-0.8, 0.8), length(0.5, 1.5);
+  ik::MatrixRows<double> rest = ik::MatrixRows<double>::Zero(bones, 16);
+  ik::Vector<double> lengths(bones);
+  for (int i = 0; i < bones; ++i) {
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(rest.row(i).data()).setIdentity();
+    lengths(i) = length(gen);
+  }
+  Case c{ik::make_chain<double>(rest, lengths), {}};
+  ik::Pose<double> pose;
+  for (int t = 0; t < 64; ++t) {
+    ik::Vector<double> a(3 * bones);
+    for (auto& x : a) x = angle(gen);
+    ik::forward_kinematics<double>(c.chain, a, pose);
+    c.targets.push_back(pose.end());
+  }
+  return c;
+}
+
+template <typename Solve>
+void run(benchmark::State& state, Solve&& solve) {
+  const Case c = make_case(int(state.range(0)));
+  const double tolerance = 1e-4 * ik::reach(c.chain);
+  size_t t = 0;
+  long iterations = 0, converged = 0, solves = 0;
+  for (auto _ : state) {
+    const auto r = solve(c.chain, c.targets[t++ % c.targets.size()], tolerance);
+    benchmark::DoNotOptimize(r.angles.data());
+    iterations += r.iterations;
+    converged += r.converged;
+    ++solves;
+  }
+  state.counters["iterations"] = double(iterations) / double(solves);
+  state.counters["converged"] = double(converged) / double(solves);
+}
+
+void BM_ik_ccd(benchmark::State& state) {
+  run(state, [](const auto& chain, const Eigen::Vector3d& target, double tolerance) {
+    ik::CcdOptions<double> o;
+    o.tolerance = tolerance;
+    o.max_iterations = 500;
+    return ik::ccd<double>(chain, target, ik::Vector<double>(), o);
+  });
+}
+
+template <ik::JacobianMethod M>
+void BM_ik_jacobian(benchmark::State& state) {
+  run(state, [](const auto& chain, const Eigen::Vector3d& target, double tolerance) {
+    ik::JacobianOptions<double> o;
+    o.method = M;
+    o.tolerance = tolerance;
+    return ik::jacobian_ik<double>(chain, target, ik::Vector<double>(), o);
+  });
+}
+
+void BM_ik_limb(benchmark::State& state) {
+  run(state, [](const auto& chain, const Eigen::Vector3d& target, double tolerance) {
+    ik::LimbOptions<double> o;
+    o.tolerance = tolerance;
+    return ik::limb_ik<double>(chain, target, Eigen::Vector3d(0, 0, 5), ik::Vector<double>(), o);
+  });
+}
+
+#define MARIONETTE_IK_SIZES ->Arg(2)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_ik_ccd) MARIONETTE_IK_SIZES;
+BENCHMARK_TEMPLATE(BM_ik_jacobian, ik::JacobianMethod::dls) MARIONETTE_IK_SIZES;
+BENCHMARK_TEMPLATE(BM_ik_jacobian, ik::JacobianMethod::right_pinv) MARIONETTE_IK_SIZES;
+BENCHMARK_TEMPLATE(BM_ik_jacobian, ik::JacobianMethod::left_pinv) MARIONETTE_IK_SIZES;
+BENCHMARK_TEMPLATE(BM_ik_jacobian, ik::JacobianMethod::sdls) MARIONETTE_IK_SIZES;
+BENCHMARK(BM_ik_limb)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
