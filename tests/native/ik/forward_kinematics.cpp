@@ -49,17 +49,7 @@ TEST(ik_forward_kinematics, float_agrees_with_double) {
   std::mt19937 gen(3);
   const Chain c = random_chain(gen, 10, Joints::free, 1.0, 0.3);
   const Vector angles = random_angles(gen, c, pi);
-  ik::Chain<float> f;
-  for (int i = 0; i < 10; ++i) {
-    f.rest_rotation.push_back(c.rest_rotation[i].cast<float>());
-    f.rest_offset.push_back(c.rest_offset[i].cast<float>());
-  }
-  f.length = c.length.cast<float>();
-  f.locked = c.locked;
-  f.limited = c.limited;
-  f.min = c.min.cast<float>();
-  f.max = c.max.cast<float>();
-  f.stiffness = c.stiffness.cast<float>();
+  const ik::Chain<float> f = float_chain(c);
   ik::Points<float> P(11, 3);
   ik::forward_kinematics<float>(f, angles.cast<float>(), P);
   EXPECT_LT((P.cast<double>() - reference_joints(c, angles)).cwiseAbs().maxCoeff(), 1e-5);

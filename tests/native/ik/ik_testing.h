@@ -89,6 +89,22 @@ inline Chain random_chain(std::mt19937& gen, int n, Joints joints, double rest_a
   return c;
 }
 
+// The same chain in float32.
+inline ik::Chain<float> float_chain(const Chain& c) {
+  ik::Chain<float> f;
+  for (Eigen::Index i = 0; i < c.bones(); ++i) {
+    f.rest_rotation.push_back(c.rest_rotation[i].cast<float>());
+    f.rest_offset.push_back(c.rest_offset[i].cast<float>());
+  }
+  f.length = c.length.cast<float>();
+  f.locked = c.locked;
+  f.limited = c.limited;
+  f.min = c.min.cast<float>();
+  f.max = c.max.cast<float>();
+  f.stiffness = c.stiffness.cast<float>();
+  return f;
+}
+
 // Random angles: within the limits where limited, in [-spread, spread] elsewhere, 0 where locked.
 inline Vector random_angles(std::mt19937& gen, const Chain& c, double spread = 1.5) {
   Vector a(c.dofs());

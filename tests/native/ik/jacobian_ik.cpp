@@ -202,17 +202,7 @@ TEST(ik_jacobian_ik, singular_straight_chain_and_unreachable_targets_stay_finite
 TEST(ik_jacobian_ik, float_solves) {
   std::mt19937 gen(11);
   const Chain c = random_chain(gen, 10, Joints::free);
-  ik::Chain<float> f;
-  for (int i = 0; i < 10; ++i) {
-    f.rest_rotation.push_back(c.rest_rotation[i].cast<float>());
-    f.rest_offset.push_back(c.rest_offset[i].cast<float>());
-  }
-  f.length = c.length.cast<float>();
-  f.locked = c.locked;
-  f.limited = c.limited;
-  f.min = c.min.cast<float>();
-  f.max = c.max.cast<float>();
-  f.stiffness = c.stiffness.cast<float>();
+  const ik::Chain<float> f = float_chain(c);
   int converged = 0;
   for (int n = 0; n < 200; ++n) {
     const Eigen::Vector3d target = reference_end(c, random_angles(gen, c));
