@@ -8,9 +8,10 @@
 // joint takes one hinge step per free DOF (y, then z, then x: in that order every
 // DOF's axis stays valid while the joint turns): the angle about the DOF's axis a
 // that best aligns u and v projected on the plane normal to a, which is
-// atan2(a.(u x v), u.v - (a.u)(a.v)). Hinge steps are scaled by (1 - stiffness)
-// and clamped to the limits; being the exact minimisers on their interval they
-// never increase the distance to the target. Each step is damped to at most
+// atan2(a.(u x v), u.v - (a.u)(a.v)), or, when that lies outside the DOF's limits,
+// the allowed angle nearest to it on the circle (the exact minimiser over the
+// interval: a knee limited to [-2.8, 0.5] asked for 3.0 goes to -2.8, not 0.5).
+// Hinge steps are scaled by (1 - stiffness). Each step is damped to at most
 // max_angle, and steps below min_angle are skipped (the small-angle shortcut).
 // A sweep costs O(N): only the end effector moves while the sweep runs, and the
 // chain is posed again between sweeps.
