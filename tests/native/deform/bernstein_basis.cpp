@@ -1,6 +1,7 @@
 // Bernstein basis of the FFD kernel, against the de Casteljau triangle
 // B_i^r = (1-s) B_i^(r-1) + s B_(i-1)^(r-1) run in long double (a different
 // algorithm), exact binomials, and the partition-of-unity / linear-precision identities.
+#include "bernstein_reference.h"
 #include "marionette/deform/bernstein_basis.h"
 
 #include <gtest/gtest.h>
@@ -15,15 +16,6 @@ using marionette::deform::bernstein_basis;
 using marionette::deform::binomial_coefficient;
 using LD = long double;
 
-std::vector<LD> triangle(int n, LD s) {
-  std::vector<LD> b(n + 1, 0);
-  b[0] = 1;
-  for (int r = 1; r <= n; ++r) {
-    for (int i = r; i >= 1; --i) b[i] = (1 - s) * b[i] + s * b[i - 1];
-    b[0] *= 1 - s;
-  }
-  return b;
-}
 
 TEST(deform_bernstein_basis, binomials_are_exact) {
   // C(n, i) by the multiplicative formula in 128-bit integers (exact), rounded to double.
@@ -48,7 +40,7 @@ TEST(deform_bernstein_basis, matches_long_double_triangle_at_every_degree) {
       const double s = trial == 0 ? 0.0 : trial == 1 ? 1.0 : trial == 2 ? 1e-9 : unit(gen);
       double b[64];
       bernstein_basis(n, s, b);
-      const std::vector<LD> want = triangle(n, s);
+      const std::vector<LD> want = triangle_basis(n, s);
       for (int i = 0; i <= n; ++i) {
         // Relative error O(n eps) for every value that does not underflow.
         if (want[i] < 1e-290L) continue;
@@ -67,7 +59,7 @@ TEST(deform_bernstein_basis, extrapolates_like_the_triangle) {
     for (double s : {-0.75, -0.1, 1.2, 1.6}) {
       double b[64];
       bernstein_basis(n, s, b);
-      const std::vector<LD> want = triangle(n, s);
+      const std::vector<LD> want = triangle_basis(n, s);
       LD scale = 0;
       for (LD x : want) scale = std::max(scale, std::fabs(x));
       for (int i = 0; i <= n; ++i)

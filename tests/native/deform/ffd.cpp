@@ -4,6 +4,7 @@
 // basis from the de Casteljau triangle, evaluated term by term, with the
 // outside modes re-derived from their documentation. Both instruction-set paths
 // (AVX2 and baseline, via MARIONETTE_NO_AVX2) are checked.
+#include "bernstein_reference.h"
 #include "marionette/deform/ffd.h"
 
 #include <gtest/gtest.h>
@@ -84,15 +85,6 @@ FfdRows<double> vertices(std::mt19937& gen, const Lattice& L, int n, double a, d
   return V;
 }
 
-std::vector<LD> triangle_basis(int n, LD s) {
-  std::vector<LD> b(n + 1, 0);
-  b[0] = 1;
-  for (int r = 1; r <= n; ++r) {
-    for (int i = r; i >= 1; --i) b[i] = (1 - s) * b[i] + s * b[i - 1];
-    b[0] *= 1 - s;
-  }
-  return b;
-}
 
 // The documented semantics, in long double, one vertex at a time.
 Eigen::Vector3d reference(const Lattice& L, const Eigen::Vector3d& v, FfdOutside mode, double falloff) {
