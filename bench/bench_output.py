@@ -46,7 +46,75 @@ def shape_key(n):
     return median_ms(once, repeat=9, warmup=2)
 
 
+def _attribute_group():
+    """Set Position(offset = named attribute): the attribute path's node group."""
+    group = bpy.data.node_groups.new("bench attribute offset", 'GeometryNodeTree')
+    group.inputs.new('NodeSocketGeometry', "Geometry")
+    group.outputs.new('NodeSocketGeometry', "Geometry")
+    inp, out = group.nodes.new('NodeGroupInput'), group.nodes.new('NodeGroupOutput')
+    named = group.nodes.new('GeometryNodeInputNamedAttribute')
+    named.data_type = 'FLOAT_VECTOR'
+    named.inputs["Name"].default_value = "offset"
+    move = group.nodes.new('GeometryNodeSetPosition')
+    group.links.new(inp.outputs[0], move.inputs["Geometry"])
+    group.links.new(named.outputs["Attribute"], move.inputs["Offset"])
+    group.links.new(move.outputs[0], out.inputs[0])
+    return group
+
+
 def offset_attribute(n):
+    """Offsets in an attribute of the deformed mesh itself (session 1's choice)."""
+    obj, co = _setup(n)
+    attr = obj.data.attributes.new("offset", 'FLOAT_VECTOR', 'POINT')
+    obj.modifiers.new("offset", 'NODES').node_group = _attribute_group()
+    offsets = np.zeros(len(co), np.float32)
+    step = [0]
+
+    def once():
+        step[0] += 1
+        offsets[:] = 1e-3 * (step[0] % 5 + 1)
+        attr.data.foreach_set("vector", offsets)
+        obj.data.update_tag()
+        scenes.evaluated_count(obj)
+    return median_ms(once, repeat=9, warmup=2)
+
+
+def mesh_cache_file(n):
+    """Blender's Mesh Cache modifier reading a one-frame PC2 file written each
+    time; a dummy object relation re-evaluates the mesh (tagging the object
+    itself costs a full copy)."""
+    import os
+    import struct
+    import tempfile
+    obj, co = _setup(n)
+    path = os.path.join(tempfile.mkdtemp(), "live.pc2")
+
+    def write(values):
+        with open(path, "wb") as f:
+            f.write(struct.pack("<12siiffi", b"POINTCACHE2\0", 1, len(values) // 3, 0.0, 1.0, 1))
+            values.tofile(f)
+    write(co)
+    mod = obj.modifiers.new("cache", 'MESH_CACHE')
+    mod.cache_format, mod.filepath, mod.play_mode = 'PC2', path, 'CUSTOM'
+    trigger = bpy.data.objects.new("trigger", None)
+    group = bpy.data.node_groups.new("bench trigger", 'GeometryNodeTree')
+    group.inputs.new('NodeSocketGeometry', "Geometry")
+    group.outputs.new('NodeSocketGeometry', "Geometry")
+    inp, out = group.nodes.new('NodeGroupInput'), group.nodes.new('NodeGroupOutput')
+    group.nodes.new('GeometryNodeObjectInfo').inputs[0].default_value = trigger
+    group.links.new(inp.outputs[0], out.inputs[0])
+    obj.modifiers.new("trigger", 'NODES').node_group = group
+    step = [0]
+
+    def once():
+        step[0] += 1
+        write(co + np.float32(1e-3 * (step[0] % 5 + 1)))
+        trigger.location.x = step[0] * 1e-6
+        scenes.evaluated_count(obj)
+    return median_ms(once, repeat=9, warmup=2)
+
+
+def holder_mesh(n):
     from marionette.stack import output
     obj, co = _setup(n)
     offsets = np.zeros((len(co) // 3, 3), np.float32)
@@ -81,5 +149,7 @@ def run(ctx):
     for n in sizes:
         baseline = lattice_modifier(n)
         for name, fn in (("vertex coordinates", vertex_coordinates), ("shape key", shape_key),
-                         ("offset attribute + geometry nodes (chosen)", offset_attribute)):
+                         ("offset attribute + geometry nodes", offset_attribute),
+                         ("mesh cache file", mesh_cache_file),
+                         ("offsets in a vertex-only holder mesh (chosen)", holder_mesh)):
             ctx.record("output path: " + name, n, fn(n), "blender lattice modifier 4x4x4", baseline)

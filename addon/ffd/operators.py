@@ -4,7 +4,7 @@ import numpy as np
 from bpy.props import FloatProperty, IntVectorProperty
 from mathutils import Matrix, Vector
 
-from ..stack import evaluate, handlers, stack_ops
+from ..stack import handlers, stack_ops
 from .kind import MAX_POINTS, MIN_POINTS
 
 
@@ -44,10 +44,6 @@ class MARIONETTE_OT_ffd_add(bpy.types.Operator):
         if min(res) < MIN_POINTS or max(res) > MAX_POINTS:
             self.report({'ERROR'}, "Resolution %s is out of range: each axis takes %d to %d points"
                         % (res, MIN_POINTS, MAX_POINTS))
-            return {'CANCELLED'}
-        shared = evaluate.shared_mesh_problem(obj)
-        if shared:
-            self.report({'ERROR'}, shared)
             return {'CANCELLED'}
         co, selection = _selected_or_all_positions(obj)
         if len(co) == 0:

@@ -35,20 +35,10 @@ def has_stack(obj):
     return obj is not None and obj.type == 'MESH' and len(obj.marionette.deformers) > 0
 
 
-def shared_mesh_problem(obj):
-    """The offsets live on the mesh, so a mesh shared by several objects can't
-    carry one object's deformation; say so rather than deform them all."""
-    users = obj.data.users - int(obj.data.use_fake_user)
-    if users > 1:
-        return ("%s shares its mesh %s with %d other objects: make it single user "
-                "(Object > Relations > Make Single User) to deform it" % (obj.name, obj.data.name, users - 1))
-    return None
-
-
 def signature(obj):
     """Everything the result depends on, except the rest mesh (checked apart)."""
     stack = obj.marionette
-    parts = [len(obj.data.vertices), obj.data.users, stack.baked, inputs_of(obj).key_signature(obj)]
+    parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj)]
     for d in stack.deformers:
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
@@ -110,12 +100,6 @@ def evaluate(obj, force=False):
     stats["evaluations"] += 1
     if obj.marionette.baked:
         output.mute(obj)  # the Mesh Cache modifier plays the bake instead
-        return True
-    problem = shared_mesh_problem(obj)
-    if problem:
-        for d in obj.marionette.deformers:
-            _set_error(d, problem)
-        output.mute(obj)
         return True
     try:
         positions = inputs_of(obj).positions(obj)

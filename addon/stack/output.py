@@ -3,55 +3,72 @@
 Measured here (Blender 3.4.1, 2 cores, a grid, median ms from a write to the
 evaluated mesh being ready; bench/bench_output.py repeats it):
 
-    path                                           10k     100k     1M
-    vertices.foreach_set('co') f32 + update       0.66     5.6     423
-    shape-key data foreach_set + update           1.09    10.9     628
-    offset attribute + Geometry Nodes modifier    0.67     6.4     525
-    Blender's Lattice modifier (reference)        1.06     9.8     237
+    path                                             10k     100k     1M
+    vertices.foreach_set('co') f32 + update         0.61     6.8     496
+    shape-key data foreach_set + update             1.16    11.0     345
+    offset attribute on the mesh + Geometry Nodes   0.76     7.1     487
+    Mesh Cache modifier reading a file we write     1.51     8.0     268
+    offsets held by a vertex-only mesh (chosen)     see bench_output
+    Blender's Lattice modifier (reference)          1.09    10.4     240
 
-Writing vertex coordinates is marginally cheapest, but it overwrites the
-rest positions, so Edit Mode (and its undo steps) would edit the deformed
-result; a shape key can't carry deformation below the user's own keys and is
-twice as slow. We write one float-vector attribute, `marionette_offset`
-(deformed minus input, per vertex), and a Geometry Nodes modifier "Marionette"
-at the top of the modifier stack adds it to the position. So:
+Anything written into the deformed object's own mesh makes Blender copy that
+whole mesh (edges, faces, UVs...) on the next evaluation, which at 1M costs
+more than Blender's entire Lattice evaluation. So the offsets (deformed minus
+input, per vertex) live in a second mesh, the *holder*: vertices only, no
+object in any collection, referenced by a Geometry Nodes modifier "Marionette"
+at the top of the deformed object's stack. Its node group samples the
+holder's vertex positions by index and adds them to the position. Writing the
+holder re-copies only its 12 bytes per vertex, and the deformed object
+re-evaluates through the depsgraph relation, the cheap path Blender's own
+deform modifiers take. So:
   - the rest mesh (vertex positions, shape keys, weights) is never written;
   - the order is shape keys -> Marionette deformers -> Blender's modifiers;
   - Edit Mode edits the rest shape (the modifier is hidden in Edit Mode);
   - with every deformer off the modifier is muted: the rest mesh, bit for bit;
-  - the offsets are saved in the .blend, so a reopened file shows the same
-    shape before any re-evaluation, and undo restores them with the mesh.
-At 1M vertices every path pays Blender's copy of the whole original mesh on
-re-evaluation, which Python cannot avoid; the attribute path stays within
-1.3x of the fastest while keeping every guarantee above.
+  - the holder is saved in the .blend, so a reopened file shows the same shape
+    before any re-evaluation, and undo restores it with everything else;
+  - objects sharing one mesh each get their own holder; a duplicated object
+    (whose modifier still points at the original's holder) gets a new one.
 """
 import bpy
 import numpy as np
 
-ATTRIBUTE = "marionette_offset"
 MODIFIER = "Marionette"
 NODE_GROUP = "Marionette Output"
+HOLDER_PREFIX = "Marionette offsets "
 
 
 def node_group():
-    """The shared node group: Set Position(offset = named attribute)."""
+    """The shared node group: Set Position(offset = holder position at this index)."""
     group = bpy.data.node_groups.get(NODE_GROUP)
-    if group is not None and group.bl_idname == 'GeometryNodeTree':
+    if group is not None and group.bl_idname == 'GeometryNodeTree' and len(group.inputs) == 2:
         return group
+    if group is not None:
+        group.name = NODE_GROUP + " (old)"
     group = bpy.data.node_groups.new(NODE_GROUP, 'GeometryNodeTree')
     group.inputs.new('NodeSocketGeometry', "Geometry")
+    group.inputs.new('NodeSocketObject', "Offsets")
     group.outputs.new('NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
     inp, out = nodes.new('NodeGroupInput'), nodes.new('NodeGroupOutput')
-    offset = nodes.new('GeometryNodeInputNamedAttribute')
-    offset.data_type = 'FLOAT_VECTOR'
-    offset.inputs["Name"].default_value = ATTRIBUTE
+    info = nodes.new('GeometryNodeObjectInfo')
+    info.transform_space = 'ORIGINAL'
+    sample = nodes.new('GeometryNodeSampleIndex')
+    sample.data_type, sample.domain = 'FLOAT_VECTOR', 'POINT'
+    position, index = nodes.new('GeometryNodeInputPosition'), nodes.new('GeometryNodeInputIndex')
     move = nodes.new('GeometryNodeSetPosition')
+    vector_in = next(s for s in sample.inputs if s.type == 'VECTOR')
+    vector_out = next(s for s in sample.outputs if s.type == 'VECTOR')
+    links.new(inp.outputs[1], info.inputs["Object"])
+    links.new(info.outputs["Geometry"], sample.inputs["Geometry"])
+    links.new(position.outputs[0], vector_in)
+    links.new(index.outputs[0], sample.inputs["Index"])
     links.new(inp.outputs[0], move.inputs["Geometry"])
-    links.new(offset.outputs["Attribute"], move.inputs["Offset"])
+    links.new(vector_out, move.inputs["Offset"])
     links.new(move.outputs[0], out.inputs[0])
-    inp.location, offset.location, move.location, out.location = (-400, 0), (-400, -150), (-150, 0), (100, 0)
-    group.use_fake_user = False
+    for node, x, y in ((inp, -600, 0), (info, -400, -150), (position, -400, -350), (index, -400, -450),
+                       (sample, -200, -150), (move, 0, 0), (out, 200, 0)):
+        node.location = (x, y)
     return group
 
 
@@ -73,24 +90,41 @@ def modifier(obj, create=True):
     return mod
 
 
-def offsets_attribute(mesh, create=True):
-    attr = mesh.attributes.get(ATTRIBUTE)
-    if attr is not None and (attr.data_type != 'FLOAT_VECTOR' or attr.domain != 'POINT'):
-        mesh.attributes.remove(attr)
-        attr = None
-    if attr is None and create:
-        attr = mesh.attributes.new(ATTRIBUTE, 'FLOAT_VECTOR', 'POINT')
-    return attr
+def _socket(mod):
+    return mod.node_group.inputs[1].identifier
+
+
+def holder(obj, create=True):
+    """The vertex-only mesh object holding obj's offsets, made to fit obj."""
+    mod = modifier(obj, create=create)
+    if mod is None:
+        return None
+    key = _socket(mod)
+    held = mod.get(key)
+    n = len(obj.data.vertices)
+    if held is not None and held.users > 1:
+        held = None  # a copied modifier still points at another object's holder
+    if not create:
+        return held
+    if held is None or held.type != 'MESH':
+        held = bpy.data.objects.new(HOLDER_PREFIX + obj.name, bpy.data.meshes.new(HOLDER_PREFIX + obj.name))
+        mod[key] = held
+    if len(held.data.vertices) != n:
+        old = held.data
+        held.data = bpy.data.meshes.new(old.name)
+        bpy.data.meshes.remove(old)
+        held.data.vertices.add(n)
+    return held
 
 
 def write(obj, offsets):
     """Show positions = input + offsets (#V by 3 float32) on obj."""
     mod = modifier(obj)
-    attr = offsets_attribute(obj.data)
-    attr.data.foreach_set("vector", offsets.reshape(-1))
+    mesh = holder(obj).data
+    mesh.vertices.foreach_set("co", offsets.reshape(-1))
     if not (mod.show_viewport and mod.show_render):
         mod.show_viewport = mod.show_render = True
-    obj.data.update_tag()
+    mesh.update_tag()
 
 
 def mute(obj):
@@ -102,20 +136,12 @@ def mute(obj):
 
 def remove(obj):
     """Take the output path off obj entirely (its last deformer is gone)."""
+    held = holder(obj, create=False)
     mod = modifier(obj, create=False)
     if mod is not None:
         obj.modifiers.remove(mod)
-    attr = offsets_attribute(obj.data, create=False)
-    if attr is not None:
-        obj.data.attributes.remove(attr)
-    obj.data.update_tag()
-
-
-def read(obj):
-    """The stored offsets (#V by 3 float32), zeros when there are none."""
-    n = len(obj.data.vertices)
-    out = np.zeros((n, 3), dtype=np.float32)
-    attr = offsets_attribute(obj.data, create=False)
-    if attr is not None:
-        attr.data.foreach_get("vector", out.reshape(-1))
-    return out
+    if held is not None and held.users == 0:
+        mesh = held.data
+        bpy.data.objects.remove(held)
+        if mesh.users == 0:
+            bpy.data.meshes.remove(mesh)

@@ -60,7 +60,8 @@ def test_remove_restores_rest_and_cleans_up(bent):
     assert bpy.ops.marionette.deformer_remove() == {'FINISHED'}
     assert len(obj.marionette.deformers) == 0
     assert np.array_equal(evaluated_positions(obj), rest)
-    assert "Marionette" not in obj.modifiers and "marionette_offset" not in obj.data.attributes
+    assert "Marionette" not in obj.modifiers
+    assert not [o for o in bpy.data.objects if o.name.startswith("Marionette offsets")]
 
 
 def test_move_reorders(bent):
@@ -343,17 +344,30 @@ def test_deleting_vertices_rebinds_cleanly(bent):
     assert np.abs(evaluated_positions(obj) - want).max() < 1e-5
 
 
-def test_shared_mesh_is_reported_not_deformed(bent):
+def test_objects_sharing_a_mesh_keep_their_own_result(bent):
     obj, lat = bent
     rest = rest_positions(obj)
+    deformed = evaluated_positions(obj)
     twin = bpy.data.objects.new("twin", obj.data)
     bpy.context.scene.collection.objects.link(twin)
-    got = evaluated_positions(obj)
-    assert "shares its mesh" in obj.marionette.deformers[0].error
-    assert np.array_equal(got, rest)
-    make_active(obj)
-    with pytest.raises(RuntimeError, match="shares its mesh"):
-        bpy.ops.marionette.ffd_add()
-    bpy.data.objects.remove(twin)
-    assert np.abs(evaluated_positions(obj) - rest).max() > 1e-2
-    assert obj.marionette.deformers[0].error == ""
+    assert np.array_equal(evaluated_positions(twin), rest)
+    assert np.array_equal(evaluated_positions(obj), deformed)
+    make_active(twin)
+    assert bpy.ops.marionette.ffd_add(resolution=(2, 2, 2)) == {'FINISHED'}
+    bend(twin.marionette.deformers[0].control, -0.4)
+    theirs = evaluated_positions(twin)
+    assert np.abs(theirs - rest).max() > 1e-2 and np.abs(theirs - deformed).max() > 1e-2
+    assert np.array_equal(evaluated_positions(obj), deformed)
+    assert np.array_equal(rest_positions(obj), rest)
+
+
+def test_duplicated_object_gets_its_own_offsets(bent):
+    obj, lat = bent
+    deformed = evaluated_positions(obj)
+    copy = obj.copy()  # what Shift+D does: the modifier still points at obj's offsets
+    copy.data = obj.data.copy()
+    bpy.context.scene.collection.objects.link(copy)
+    copy.marionette.deformers[0].strength = 0.5
+    half = evaluated_positions(copy)
+    assert np.abs(half - deformed).max() > 1e-3
+    assert np.array_equal(evaluated_positions(obj), deformed)
