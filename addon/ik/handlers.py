@@ -1,0 +1,80 @@
+"""Keeping IK chains live: depsgraph, frame change, load and undo handlers.
+
+@persistent, so they survive file loads. One re-entrancy guard covers them all,
+and solve.py's signatures make an update that changed nothing cost no solve and
+no write: our own pose writes tag the armature and come back here once, as a
+no-op. On a frame change Blender evaluates again after frame_change_post when a
+handler tagged anything, so the written pose is what that frame (and a render,
+whose own depsgraph the handler receives) shows.
+"""
+import bpy
+from bpy.app.handlers import persistent
+
+from ..stack import evaluation_context
+from . import solve
+
+_busy = False
+
+
+def _armatures(scene):
+    return [o for o in scene.objects if o.type == 'ARMATURE' and len(o.marionette_ik.chains)]
+
+
+def update(scene, depsgraph=None, force=False):
+    """Solve the scene's chains that changed (all of them with force)."""
+    global _busy
+    if _busy or scene is None:
+        return
+    _busy = True
+    try:
+        with evaluation_context.using(depsgraph):
+            for obj in _armatures(scene):
+                solve.update(obj, force)
+    finally:
+        _busy = False
+
+
+def request(obj, force=False):
+    """Solve obj's chains now (an operator changed them)."""
+    if _busy:
+        return
+    bpy.context.view_layer.update()  # targets and parents as they are now
+    update(bpy.context.scene, None, force)
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph):
+    update(scene, depsgraph)
+
+
+@persistent
+def on_frame_change(scene, depsgraph=None):
+    update(scene, depsgraph)
+
+
+@persistent
+def on_load(*_args):
+    solve.forget()
+    update(bpy.context.scene, None)  # None: the context's depsgraph, which is this scene's
+
+
+_handlers = (
+    (bpy.app.handlers.depsgraph_update_post, on_depsgraph_update),
+    (bpy.app.handlers.frame_change_post, on_frame_change),
+    (bpy.app.handlers.load_post, on_load),
+    (bpy.app.handlers.undo_post, on_load),
+    (bpy.app.handlers.redo_post, on_load),
+)
+
+
+def register():
+    for handler_list, fn in _handlers:
+        if fn not in handler_list:
+            handler_list.append(fn)
+
+
+def unregister():
+    for handler_list, fn in _handlers:
+        if fn in handler_list:
+            handler_list.remove(fn)
+    solve.forget()

@@ -1,0 +1,111 @@
+"""Solving an armature's IK chains and writing the pose, only when something changed.
+
+Every solve starts from the rest pose, so the pose is a function of the target,
+pole, rest pose and settings alone: the same on every frame_set, in a render on
+another machine, and in a bake. A chain's signature holds all of those; when it
+is unchanged and the bones still hold what was written, nothing happens (no
+solve and no write, so our own writes do not trigger another round).
+"""
+from .. import native
+from ..stack.evaluation_context import evaluated
+from . import pose, rig
+
+JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
+
+
+class _State:
+    """What was last solved and written for one chain."""
+    __slots__ = ("signature", "model_key", "model", "result", "stored", "bones")
+
+
+_states = {}  # (armature name, chain index) -> _State
+
+
+def forget(obj=None):
+    """Drop cached solves (for obj, or all): the next update solves again."""
+    if obj is None:
+        _states.clear()
+    else:
+        for key in [k for k in _states if k[0] == obj.name]:
+            del _states[key]
+
+
+def solve_native(model, chain, target, pole):
+    """The IKResult of one solve with the chain's settings; target, pole: (3,) or None."""
+    if chain.solver == 'CCD':
+        return native.solve_ccd(model, target, iterations=chain.iterations, tolerance=chain.tolerance)
+    if chain.solver == 'LIMB':
+        return native.solve_limb(model, target, pole, pole_angle=chain.pole_angle, bend_axis=chain.bend_axis,
+                                 tolerance=chain.tolerance)
+    return native.solve_jacobian(model, target, method=JACOBIAN_METHODS[chain.solver], iterations=chain.iterations,
+                                 tolerance=chain.tolerance, rest_pull=chain.rest_pull)
+
+
+def _settings_key(chain):
+    return (chain.tip, chain.chain_length, chain.solver, chain.iterations, chain.tolerance, chain.rest_pull,
+            chain.pole_angle, chain.bend_axis)
+
+
+def _model_key(bones, root, rest, lengths, settings):
+    return (tuple(b.name for b in bones), root.tobytes(), rest.tobytes(), lengths.tobytes(),
+            b"".join(settings[s].tobytes() for s in rig.IK_SETTINGS))
+
+
+def _set_status(chain, error=None, iterations=None, problem=""):
+    # Item access stores the ID property without an update tag (see properties.py).
+    if chain.problem != problem:
+        chain["problem"] = problem
+    if error is not None and chain.error != error:
+        chain["error"] = float(error)
+    if iterations is not None and chain.iterations_used != iterations:
+        chain["iterations_used"] = int(iterations)
+
+
+def update_chain(obj, index, force=False):
+    """Solve chain `index` of armature obj if anything changed; returns its _State or None."""
+    chain = obj.marionette_ik.chains[index]
+    key = (obj.name, index)
+    if not chain.enabled:
+        _states.pop(key, None)
+        return None
+    try:
+        bones = rig.check(obj, chain)
+    except rig.ChainError as ex:
+        _states.pop(key, None)
+        _set_status(chain, problem=str(ex))
+        return None
+    arm = evaluated(obj)
+    target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
+    pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
+    root = rig.root_frame(arm, bones[0])
+    rest, lengths = rig.rest_transforms(bones)
+    settings = rig.ik_settings(bones)
+    model_key = _model_key(bones, root, rest, lengths, settings)
+    signature = (model_key, _settings_key(chain), target.tobytes(), None if pole is None else pole.tobytes())
+    state = _states.get(key)
+    if state is not None and state.signature == signature and not force:
+        if not pose.matches(bones, state.stored):  # keyed over, undone or edited: put it back
+            state.stored = pose.write(bones, state.result.angles, state.result.rotations)
+        return state
+    if state is None or state.model_key != model_key:
+        state = _State()
+        state.model_key, state.model = model_key, rig.model(root, rest, lengths, settings)
+    state.signature, state.bones = signature, [b.name for b in bones]
+    try:
+        state.result = solve_native(state.model, chain, target, pole)
+    except ValueError as ex:  # native.InvalidInput: NaN targets and the like
+        _states.pop(key, None)
+        _set_status(chain, problem="IK solve failed: %s" % ex)
+        return None
+    state.stored = pose.write(bones, state.result.angles, state.result.rotations)
+    _states[key] = state
+    _set_status(chain, state.result.error, state.result.iterations)
+    return state
+
+
+def update(obj, force=False):
+    """Solve every enabled chain of armature obj that changed, in order."""
+    if obj.mode == 'EDIT':  # bones are being rebuilt
+        return
+    for index in range(len(obj.marionette_ik.chains)):
+        update_chain(obj, index, force)
