@@ -5,6 +5,8 @@ pose_bone.matrix_basis, so only the representation changes: quaternions keep the
 hemisphere of the bone's current value and Euler angles the branch nearest to it
 (compatible Euler), so consecutive frames key smoothly.
 """
+import math
+
 from mathutils import Euler, Quaternion
 
 ROTATION_PROPERTY = {'QUATERNION': "rotation_quaternion", 'AXIS_ANGLE': "rotation_axis_angle"}
@@ -29,8 +31,12 @@ def value(pose_bone, angles, quaternion):
             q.negate()
         return tuple(q)
     if mode == 'AXIS_ANGLE':
-        axis, angle = Quaternion(quaternion).to_axis_angle()
-        return (angle, *axis)
+        # In float64: mathutils' float32 acos(w) loses half the digits of small angles.
+        w, x, y, z = (float(c) for c in quaternion)
+        s = math.sqrt(x * x + y * y + z * z)
+        if s == 0.0:
+            return (0.0, 0.0, 1.0, 0.0)
+        return (2.0 * math.atan2(s, w), x / s, y / s, z / s)
     return tuple(Euler(angles, 'YZX').to_matrix().to_euler(mode, pose_bone.rotation_euler))
 
 

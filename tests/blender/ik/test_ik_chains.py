@@ -1,0 +1,114 @@
+"""Chains of 5 to 30 bones on Blender armatures: the pose written in every rotation_mode
+is what the native forward kinematics says (Blender's evaluated pose bones against
+IKChain.forward), the solve is live on frame changes and target moves, Marionette
+reaches targets at least as well as Blender's IK constraint on the same chain, and
+limits and locks hold (read back from Blender's matrix_basis with mathutils)."""
+import bpy
+import numpy as np
+import pytest
+from mathutils import Vector
+
+from ik_common import add_chain, joints, reach, reachable_target, settle, target_position, tip_error
+
+MODES = ('QUATERNION', 'AXIS_ANGLE', 'XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY', 'ZYX')
+
+
+def _state(obj):
+    from marionette.ik import solve
+    return solve._states[(obj.name, 0)]
+
+
+@pytest.mark.parametrize("mode", MODES + ('MIXED',))
+def test_pose_written_in_every_rotation_mode(open_fixture, rng, mode):
+    open_fixture("ik")
+    obj = bpy.data.objects["test_chain10"]
+    for i, pb in enumerate(obj.pose.bones):
+        pb.rotation_mode = MODES[rng.integers(len(MODES))] if mode == 'MIXED' else mode
+    obj, chain = add_chain("test_chain10", "target_chain10")
+    for _ in range(5):
+        bpy.data.objects["target_chain10"].location = reachable_target(rng, obj)
+        settle()
+        state = _state(obj)
+        # Blender's evaluated joints are the native FK of the solved angles (armature space).
+        fk = state.model.forward(state.result.angles)
+        W = np.array(obj.matrix_world)
+        want = fk @ W[:3, :3].T + W[:3, 3]
+        got = joints(obj)
+        assert np.abs(got - want).max() < 2e-5 * reach(obj)
+        assert tip_error(obj, "target_chain10") < 2e-5 * reach(obj)
+        assert state.result.error < chain.tolerance
+        for pb in obj.pose.bones:
+            assert pb.rotation_mode == (mode if mode != 'MIXED' else pb.rotation_mode)
+
+
+def test_live_on_frame_set_with_animated_target(open_fixture):
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain10", "target_chain10")
+    scene = bpy.context.scene
+    seen = set()
+    for frame in (7, 1, 13, 20, 4, 13):
+        scene.frame_set(frame)  # no other update: frame_change_post solved and Blender re-evaluated
+        target = target_position("target_chain10")
+        seen.add(tuple(np.round(target, 6)))
+        assert np.linalg.norm(joints(obj)[-1] - target) < 2e-5 * reach(obj), frame
+    assert len(seen) == 5  # the target really moved
+
+
+def test_live_when_target_moves(open_fixture, rng):
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain30", "target_chain30", solver='CCD', iterations=400)
+    for _ in range(5):
+        bpy.data.objects["target_chain30"].location = reachable_target(rng, obj, 0.2)
+        settle()
+        assert tip_error(obj, "target_chain30") < 1e-4 * reach(obj)
+        assert chain.iterations_used > 0
+
+
+@pytest.mark.parametrize("name", ["limb", "chain10", "chain30"])
+def test_reaches_targets_at_least_as_well_as_blender_ik(open_fixture, rng, name):
+    open_fixture("ik")
+    kw = dict(solver='LIMB', pole="pole_" + name, chain_length=2) if name == "limb" else {}
+    obj, chain = add_chain("test_" + name, "target_" + name, **kw)
+    theirs = bpy.data.objects["blender_" + name]
+    ours_worst = theirs_worst = 0.0
+    for _ in range(4 if name == "chain30" else 8):
+        bpy.data.objects["target_" + name].location = reachable_target(rng, obj, 0.35)
+        settle()
+        ours, blender = tip_error(obj, "target_" + name), tip_error(theirs, "target_" + name)
+        ours_worst, theirs_worst = max(ours_worst, ours), max(theirs_worst, blender)
+        # Both are float32 poses: below 1e-5 of the reach the difference is rounding.
+        assert ours <= max(blender, 1e-5 * reach(obj)), (ours, blender)
+    print("%s: worst error Marionette %.3g, Blender IK %.3g" % (name, ours_worst, theirs_worst))
+
+
+@pytest.mark.parametrize("solver", ['CCD', 'DLS', 'PINV', 'SDLS'])
+def test_limits_and_locks_hold(open_fixture, rng, solver):
+    open_fixture("ik")
+    obj, chain = add_chain("test_limited", "target_limited", solver=solver)
+    tol = 1e-5
+    for k in range(12):
+        # Reachable and unreachable targets alike.
+        p = reachable_target(rng, obj, 1.0) if k % 2 else obj.matrix_world @ Vector(rng.uniform(-5, 5, 3))
+        bpy.data.objects["target_limited"].location = p
+        settle()
+        assert not chain.problem
+        for pb in obj.pose.bones:
+            x, y, z = pb.matrix_basis.to_euler('YZX')  # the native angles: |z| <= pi/2 here
+            assert pb.ik_min_x - tol <= x <= pb.ik_max_x + tol, (pb.name, x)
+            assert pb.ik_min_z - tol <= z <= pb.ik_max_z + tol, (pb.name, z)
+            if pb.lock_ik_y:
+                assert abs(y) < tol, (pb.name, y)
+
+
+def test_limits_change_the_result(open_fixture, rng):
+    # The limits are read at all: without them the chain reaches where it could not.
+    open_fixture("ik")
+    obj, chain = add_chain("test_limited", "target_limited")
+    p = reachable_target(rng, obj, 1.2)
+    bpy.data.objects["target_limited"].location = p
+    settle()
+    limited = tip_error(obj, "target_limited")
+    for pb in obj.pose.bones:
+        pb.use_ik_limit_x = pb.use_ik_limit_z = False
+    settle()
+    assert tip_error(obj, "target_limited") < 1e-5 * reach(obj) < limited
