@@ -14,7 +14,7 @@ import importlib
 from . import native_check
 
 # Submodules in registration order; each owns register()/unregister() and a `classes` tuple.
-_submodule_names = ("stack.properties", "stack.operators", "ffd.operators", "stack.handlers",
+_submodule_names = ("stack.properties", "stack.operators", "ffd.operators", "skin.operators", "stack.handlers",
                     "ui", "stack.ui", "ik.properties", "ik.operators", "ik.handlers", "ik.ui")
 _registered = []
 

@@ -38,7 +38,8 @@ def has_stack(obj):
 def signature(obj):
     """Everything the result depends on, except the rest mesh (checked apart)."""
     stack = obj.marionette
-    parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj)]
+    parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj),
+             tuple(g.name for g in obj.vertex_groups)]
     for d in stack.deformers:
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
@@ -126,11 +127,11 @@ def result(obj):
     return res
 
 
-def mesh_changed(obj, weights_may_differ):
-    """Called when obj's mesh was updated: re-read what changed."""
+def mesh_changed(obj):
+    """Called when obj's mesh was updated (by the user): re-read what changed."""
     cache = inputs_of(obj)
-    if weights_may_differ and cache.weights:
-        cache.weights = {}
+    if cache.weights or cache.table is not None:
+        cache.forget_weights()
         _signatures.pop(obj.name, None)
     if cache.rest_changed(obj):
         _signatures.pop(obj.name, None)

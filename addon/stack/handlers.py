@@ -1,9 +1,11 @@
 """Keeping deformed meshes live: depsgraph, frame, load and undo handlers.
 
 Every handler is @persistent (it survives file loads) and shares one
-re-entrancy guard: our own writes tag the mesh, which triggers another
-depsgraph update; the guard and the per-object signature stop that loop,
-so nothing evaluates when nothing changed.
+re-entrancy guard: our own writes tag the offsets holder (output.py), which
+triggers another depsgraph update; the guard and the per-object signature
+stop that loop, so nothing evaluates when nothing changed. Our writes never
+touch the deformed object's own mesh, so any update of that mesh is the
+user's: its rest positions or weights may have changed.
 """
 import bpy
 from bpy.app.handlers import persistent
@@ -11,8 +13,7 @@ from bpy.app.handlers import persistent
 from . import evaluate, evaluation_context
 
 _busy = False
-_modes = {}        # object name -> mode at the last update, to see Edit Mode exits
-_own_writes = set()  # objects whose next mesh update is our own offset write
+_modes = {}  # object name -> mode at the last update, to see Edit Mode exits
 
 
 def _stack_objects(scene):
@@ -45,11 +46,8 @@ def _evaluate_scene(scene, updated_meshes, force):
         if last == 'EDIT':
             evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
         elif obj.data.name in updated_meshes:
-            ours = obj.name in _own_writes
-            evaluate.mesh_changed(obj, weights_may_differ=not ours or mode == 'WEIGHT_PAINT')
-        _own_writes.discard(obj.name)
-        if evaluate.evaluate(obj, force=force):
-            _own_writes.add(obj.name)
+            evaluate.mesh_changed(obj)
+        evaluate.evaluate(obj, force=force)
 
 
 def request(obj):
@@ -75,7 +73,6 @@ def on_frame_change(scene, depsgraph=None):
 def on_load(*_args):
     evaluate.forget()
     _modes.clear()
-    _own_writes.clear()
     for scene in bpy.data.scenes:
         _update(scene, None, force=True)
 

@@ -23,21 +23,33 @@ def key_positions(block):
     return co.reshape(-1, 3)
 
 
-def group_weights(obj, name, count):
-    """Per-vertex weights (float32, #V) of vertex group `name`; None if it doesn't exist."""
-    group = obj.vertex_groups.get(name)
-    if group is None:
-        return None
-    weights = np.zeros(count, dtype=np.float32)
-    index = group.index
+def weight_table(mesh):
+    """Every vertex-group weight of mesh in one pass, as compressed rows:
+    (offsets (#V+1,) int32, groups (#I,) int32, weights (#I,) float32);
+    vertex v has groups[offsets[v]:offsets[v+1]] with those weights."""
     # Blender 3.4 has no bulk access to vertex-group weights; this runs only
     # when the mesh or its weights changed, never per frame.
-    for v in obj.data.vertices:
-        for g in v.groups:
-            if g.group == index:
-                weights[v.index] = g.weight
-                break
-    return weights
+    groups, weights = [], []
+    counts = np.empty(len(mesh.vertices), dtype=np.int32)
+    for v in mesh.vertices:
+        elements = v.groups
+        counts[v.index] = len(elements)
+        for g in elements:
+            groups.append(g.group)
+            weights.append(g.weight)
+    offsets = np.zeros(len(counts) + 1, dtype=np.int32)
+    np.cumsum(counts, out=offsets[1:])
+    return offsets, np.array(groups, dtype=np.int32), np.array(weights, dtype=np.float32)
+
+
+def group_weights(table, index, count):
+    """Per-vertex weights (float32, #V) of vertex group `index` from a weight_table."""
+    offsets, groups, weights = table
+    out = np.zeros(count, dtype=np.float32)
+    hit = groups == index
+    rows = np.repeat(np.arange(count, dtype=np.int32), np.diff(offsets))
+    out[rows[hit]] = weights[hit]
+    return out
 
 
 class MeshInputs:
@@ -49,7 +61,12 @@ class MeshInputs:
     def forget(self):
         self.rest = None
         self.keys = None  # {key name: #V by 3 positions}
+        self.forget_weights()
+
+    def forget_weights(self):
         self.weights = {}
+        self.table = None
+        self.table_groups = None
 
     def rest_of(self, obj):
         if self.rest is None or len(self.rest) != len(obj.data.vertices):
@@ -71,12 +88,22 @@ class MeshInputs:
         """Weights of a vertex group as a deformer uses them, or None for "all ones"."""
         if not name:
             return None
+        table = self.weight_table_of(obj)  # re-read when groups were added, removed or renamed
         if name not in self.weights:
-            self.weights[name] = group_weights(obj, name, len(obj.data.vertices))
+            group = obj.vertex_groups.get(name)
+            self.weights[name] = None if group is None else group_weights(table, group.index, len(obj.data.vertices))
         w = self.weights[name]
         if w is None:
             raise KeyError("vertex group %r does not exist on %s" % (name, obj.name))
         return 1.0 - w if invert else w
+
+    def weight_table_of(self, obj):
+        """The mesh's weight_table, read once until its weights change."""
+        names = tuple(g.name for g in obj.vertex_groups)
+        if self.table is None or self.table_groups != names or len(self.table[0]) != len(obj.data.vertices) + 1:
+            self.table, self.table_groups = weight_table(obj.data), names
+            self.weights = {}
+        return self.table
 
     def key_signature(self, obj):
         key = obj.data.shape_keys

@@ -8,6 +8,7 @@ The stack knows nothing about any of them beyond this interface:
     control_types          Blender object types its control object may have
     settings_attr          name of its settings PointerProperty on a deformer
     Settings               its bpy.types.PropertyGroup (registered before the stack)
+    nested_settings        PropertyGroups that Settings holds, registered before it
     check(obj, d)          an error message when it cannot evaluate, else None
     signature(obj, d)      a hashable that changes whenever its result would
     deform(obj, d, P, out) write deformed positions of P (#V by 3 float32) into out
@@ -17,7 +18,7 @@ The stack knows nothing about any of them beyond this interface:
 import importlib
 
 # Kind modules in the order they appear in the "Add Deformer" menu.
-_KIND_MODULES = ("..ffd.kind",)
+_KIND_MODULES = ("..ffd.kind", "..skin.kind",)
 
 _kinds = {}
 
@@ -48,6 +49,7 @@ class DeformerKind:
     control_types = ()
     settings_attr = ""
     Settings = None
+    nested_settings = ()
 
     def settings(self, deformer):
         return getattr(deformer, self.settings_attr)

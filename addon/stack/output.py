@@ -109,6 +109,9 @@ def holder(obj, create=True):
     if held is None or held.type != 'MESH':
         held = bpy.data.objects.new(HOLDER_PREFIX + obj.name, bpy.data.meshes.new(HOLDER_PREFIX + obj.name))
         mod[key] = held
+        # An ID property write doesn't rebuild depsgraph relations; setting the
+        # group through RNA does (the values of its inputs are kept).
+        mod.node_group = mod.node_group
     if len(held.data.vertices) != n:
         old = held.data
         held.data = bpy.data.meshes.new(old.name)

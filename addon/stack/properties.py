@@ -49,6 +49,8 @@ classes = (MarionetteDeformer, MarionetteObject)
 
 def register():
     for kind in kinds.load().values():
+        for cls in kind.nested_settings:
+            bpy.utils.register_class(cls)
         bpy.utils.register_class(kind.Settings)
         MarionetteDeformer.__annotations__[kind.settings_attr] = PointerProperty(type=kind.Settings)
     for cls in classes:
@@ -62,3 +64,5 @@ def unregister():
         bpy.utils.unregister_class(cls)
     for kind in kinds.load().values():
         bpy.utils.unregister_class(kind.Settings)
+        for cls in reversed(kind.nested_settings):
+            bpy.utils.unregister_class(cls)
