@@ -27,8 +27,13 @@ def update(scene, depsgraph=None, force=False):
         return
     _busy = True
     try:
+        changed = set()
+        if depsgraph is not None:
+            changed = {u.id.original.name for u in depsgraph.updates if isinstance(u.id, bpy.types.Armature)}
         with evaluation_context.using(depsgraph):
             for obj in _armatures(scene):
+                if obj.data.name in changed:  # Bone settings or Edit Mode: parents may differ
+                    solve.forget_rest(obj)
                 solve.update(obj, force)
     finally:
         _busy = False

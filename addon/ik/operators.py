@@ -3,7 +3,6 @@ import types
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
-from mathutils import Quaternion
 
 from . import handlers, pose, rig, solve
 from .properties import SOLVERS
@@ -128,10 +127,11 @@ class MARIONETTE_OT_ik_remove(bpy.types.Operator):
         if self.reset_pose:
             try:
                 bones = rig.chain_bones(obj, chain.tip, chain.chain_length)
+                bones = [obj.pose.bones.find(b.name) for b in bones]
             except rig.ChainError:
                 bones = []
-            identity = Quaternion()
-            pose.write(bones, [(0.0, 0.0, 0.0)] * len(bones), [identity] * len(bones))
+            if bones:
+                pose.write(obj, bones, [(0.0, 0.0, 0.0)] * len(bones), [(1.0, 0.0, 0.0, 0.0)] * len(bones))
         settings.chains.remove(index)
         settings.active_index = min(settings.active_index, max(len(settings.chains) - 1, 0))
         solve.forget(obj)  # indices moved

@@ -85,14 +85,18 @@ def check(obj, chain, need_target=True):
     bones = chain_bones(obj, chain.tip, chain.chain_length)
     if chain.solver == 'LIMB' and len(bones) != 2:
         raise ChainError("the limb solver takes exactly 2 bones; %s's chain has %d" % (chain.tip, len(bones)))
-    names = {b.name for b in bones}
+    check_goals(obj, {b.name for b in bones}, chain, need_target)
+    return bones
+
+
+def check_goals(obj, names, chain, need_target=True):
+    """Raise ChainError for a missing target, or a target or pole that moves with the chain."""
     if chain.target is not None:
         _check_goal(obj, names, chain.target, chain.target_bone, "target")
     elif need_target:
         raise ChainError("chain %s has no target" % chain.tip)
     if chain.pole is not None:
         _check_goal(obj, names, chain.pole, chain.pole_bone, "pole")
-    return bones
 
 
 def goal_position(arm_eval, goal_eval, bone):
@@ -106,16 +110,14 @@ def goal_position(arm_eval, goal_eval, bone):
 
 
 def root_frame(arm_eval, root):
-    """(4, 4) armature-space frame of the root before its own rotation (see the module doc)."""
+    """(4, 4) armature-space frame of the root before its own rotation (see the module doc);
+    as Blender computes it, so possibly scaled: model() makes it rigid."""
     parent = root.parent
     M = root.bone.matrix_local @ Matrix.Translation(root.location)
     if parent is not None:
         P = arm_eval.pose.bones[parent.name]
         M = P.matrix @ parent.bone.matrix_local.inverted() @ M
-    frame = np.array(M, dtype=np.float64)
-    # A scaled parent would scale the chain; the native chain wants a rigid frame.
-    frame[:3, :3] = _rotation(frame[:3, :3])
-    return frame
+    return np.array(M, dtype=np.float64)
 
 
 def _rotation(A):
@@ -146,10 +148,33 @@ def ik_settings(bones):
     return {s: np.array([[getattr(b, s % a) for a in AXES] for b in bones]) for s in IK_SETTINGS}
 
 
+_POSE_FIELDS = [("location", 3, np.float32)] + [
+    (s % a, 1, bool if s.startswith(("lock", "use")) else np.float32) for s in IK_SETTINGS for a in AXES]
+
+
+def armature_key(obj):
+    """Bytes that change whenever a bone's name, rest, length, pose location or IK setting
+    does: one foreach_get per field. Parents and inherit_scale are not in it (no
+    foreach_get for them): those change the Armature data-block, which the depsgraph
+    handler sees and answers with solve.forget_rest."""
+    bones, pose_bones = obj.data.bones, obj.pose.bones
+    n = len(bones)
+    parts = ["|".join(bones.keys()).encode()]
+    for coll, name, width, dtype in ((bones, "matrix_local", 16, np.float32), (bones, "length", 1, np.float32),
+                                     (bones, "use_inherit_rotation", 1, bool),
+                                     *((pose_bones, f, w, t) for f, w, t in _POSE_FIELDS)):
+        buf = np.empty(n * width, dtype)
+        coll.foreach_get(name, buf)
+        parts.append(buf.tobytes())
+    return b"".join(parts)
+
+
 def model(root_frame_, rest, lengths, settings):
     """The native IKChain: rest transforms with the root frame, Blender's IK settings."""
     rest = rest.copy()
     rest[0] = root_frame_
+    # A scaled parent would scale the chain; the native chain wants a rigid frame.
+    rest[0, :3, :3] = _rotation(root_frame_[:3, :3])
     chain = native.IKChain(rest, lengths)
     chain.locked = settings["lock_ik_%s"].astype(bool)
     chain.limits_min = settings["ik_min_%s"].astype(np.float64)

@@ -15,7 +15,8 @@ JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
 
 class _State:
     """What was last solved and written for one chain."""
-    __slots__ = ("signature", "model_key", "model", "result", "stored", "bones")
+    __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature", "result",
+                 "stored")
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -28,6 +29,13 @@ def forget(obj=None):
     else:
         for key in [k for k in _states if k[0] == obj.name]:
             del _states[key]
+
+
+def forget_rest(obj):
+    """obj's bones may have changed (parents, inheritance): re-read them on the next update."""
+    for key, state in _states.items():
+        if key[0] == obj.name:
+            state.rest_key = None
 
 
 def solve_native(model, chain, target, pole):
@@ -44,11 +52,6 @@ def solve_native(model, chain, target, pole):
 def _settings_key(chain):
     return (chain.tip, chain.chain_length, chain.solver, chain.iterations, chain.tolerance, chain.rest_pull,
             chain.pole_angle, chain.bend_axis)
-
-
-def _model_key(bones, root, rest, lengths, settings):
-    return (tuple(b.name for b in bones), root.tobytes(), rest.tobytes(), lengths.tobytes(),
-            b"".join(settings[s].tobytes() for s in rig.IK_SETTINGS))
 
 
 def _set_status(chain, error=None, iterations=None, problem=""):
@@ -68,36 +71,44 @@ def update_chain(obj, index, force=False):
     if not chain.enabled:
         _states.pop(key, None)
         return None
+    state = _states.get(key)
+    rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
     try:
-        bones = rig.check(obj, chain)
+        if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
+            bones = None
+            rig.check_goals(obj, set(state.bones), chain)
+        else:
+            bones = rig.check(obj, chain)
     except rig.ChainError as ex:
         _states.pop(key, None)
         _set_status(chain, problem=str(ex))
         return None
+    if state is None or state.rest_key != rest_key:
+        state = _State()
+        state.rest_key, state.bones, state.root = rest_key, [b.name for b in bones], None
+        state.indices = [obj.pose.bones.find(b.name) for b in bones]
+        state.rest, state.lengths = rig.rest_transforms(bones)
+        state.settings = rig.ik_settings(bones)
+        state.signature = None
     arm = evaluated(obj)
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
-    root = rig.root_frame(arm, bones[0])
-    rest, lengths = rig.rest_transforms(bones)
-    settings = rig.ik_settings(bones)
-    model_key = _model_key(bones, root, rest, lengths, settings)
-    signature = (model_key, _settings_key(chain), target.tobytes(), None if pole is None else pole.tobytes())
-    state = _states.get(key)
-    if state is not None and state.signature == signature and not force:
-        if not pose.matches(bones, state.stored):  # keyed over, undone or edited: put it back
-            state.stored = pose.write(bones, state.result.angles, state.result.rotations)
+    root = rig.root_frame(arm, obj.pose.bones[state.bones[0]])
+    signature = (_settings_key(chain), root.tobytes(), target.tobytes(), None if pole is None else pole.tobytes())
+    if state.signature == signature and not force:
+        if not pose.matches(obj, state.indices, state.stored):  # keyed over, undone or edited: put it back
+            state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
         return state
-    if state is None or state.model_key != model_key:
-        state = _State()
-        state.model_key, state.model = model_key, rig.model(root, rest, lengths, settings)
-    state.signature, state.bones = signature, [b.name for b in bones]
+    if state.root is None or not (state.root == root).all():
+        state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root
+    state.signature = signature
     try:
         state.result = solve_native(state.model, chain, target, pole)
     except ValueError as ex:  # native.InvalidInput: NaN targets and the like
         _states.pop(key, None)
         _set_status(chain, problem="IK solve failed: %s" % ex)
         return None
-    state.stored = pose.write(bones, state.result.angles, state.result.rotations)
+    state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
@@ -106,6 +117,7 @@ def update_chain(obj, index, force=False):
 def update(obj, force=False):
     """Solve every enabled chain of armature obj that changed, in order."""
     if obj.mode == 'EDIT':  # bones are being rebuilt
+        forget_rest(obj)
         return
     for index in range(len(obj.marionette_ik.chains)):
         update_chain(obj, index, force)

@@ -17,8 +17,8 @@ def add_chain(obj_name, target, **kw):
 
 
 def settle():
-    """Evaluate, let the handler solve and write, then evaluate the written pose."""
-    bpy.context.view_layer.update()
+    """One update: the handler solves and writes, and Blender evaluates the written pose
+    within the same update (it runs a second pass when a handler tagged anything)."""
     bpy.context.view_layer.update()
 
 
