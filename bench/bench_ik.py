@@ -14,13 +14,13 @@ import sys
 
 import bpy
 import numpy as np
-from mathutils import Euler, Matrix, Vector
+from mathutils import Vector
 
 import scenes
 from timing import median_ms
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
-from fixtures.ik import armature, curved, empty  # noqa: E402  (the fixture's rig builders)
+from fixtures.ik import armature, curved, empty, random_tip  # noqa: E402  (the fixture's rig builders)
 
 LENGTH = 5.0
 
@@ -46,15 +46,7 @@ def _targets(n, count, seed=5):
         root, (l1, l2) = arm.pose.bones[0].head, (b.length for b in bones)
         return [root + Vector(rng.normal(size=3)).normalized() * rng.uniform(abs(l1 - l2) + 0.05, l1 + l2 - 0.05)
                 for _ in range(count)]
-    out = []
-    for _ in range(count):
-        M, parent = Matrix.Identity(4), None
-        for b in bones:
-            local = b.matrix_local if parent is None else parent.matrix_local.inverted() @ b.matrix_local
-            M = M @ local @ Euler(rng.uniform(-1, 1, 3) * min(0.6, 3.0 / n), 'YZX').to_matrix().to_4x4()
-            parent = b
-        out.append(Vector((M @ Matrix.Translation((0, parent.length, 0))).translation))
-    return out
+    return [random_tip(rng, arm, min(0.6, 3.0 / n)) for _ in range(count)]
 
 
 def _tip(arm):

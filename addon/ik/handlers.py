@@ -20,21 +20,23 @@ def _armatures(scene):
     return [o for o in scene.objects if o.type == 'ARMATURE' and len(o.marionette_ik.chains)]
 
 
-def update(scene, depsgraph=None, force=False):
-    """Solve the scene's chains that changed (all of them with force)."""
+def update(scene, depsgraph=None, force=False, updates=None):
+    """Solve the scene's chains that changed (all of them with force). updates:
+    depsgraph.updates, when known (then armatures not in it skip re-reading bones)."""
     global _busy
     if _busy or scene is None:
         return
     _busy = True
     try:
-        changed = set()
-        if depsgraph is not None:
-            changed = {u.id.original.name for u in depsgraph.updates if isinstance(u.id, bpy.types.Armature)}
+        armatures, objects = set(), None
+        if updates is not None:  # depsgraph_update_post: what was updated is known
+            objects = {u.id.original.name for u in updates if isinstance(u.id, bpy.types.Object)}
+            armatures = {u.id.original.name for u in updates if isinstance(u.id, bpy.types.Armature)}
         with evaluation_context.using(depsgraph):
             for obj in _armatures(scene):
-                if obj.data.name in changed:  # Bone settings or Edit Mode: parents may differ
+                if obj.data.name in armatures:  # Bone settings or Edit Mode: parents may differ
                     solve.forget_rest(obj)
-                solve.update(obj, force)
+                solve.update(obj, force, pose_unchanged=objects is not None and obj.name not in objects)
     finally:
         _busy = False
 
@@ -49,7 +51,7 @@ def request(obj, force=False):
 
 @persistent
 def on_depsgraph_update(scene, depsgraph):
-    update(scene, depsgraph)
+    update(scene, depsgraph, updates=depsgraph.updates)
 
 
 @persistent

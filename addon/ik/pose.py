@@ -20,14 +20,20 @@ def rotation_property(pose_bone):
     return ROTATION_PROPERTY.get(pose_bone.rotation_mode, "rotation_euler")
 
 
-def read(obj):
-    """[quaternions (B, 4), eulers (B, 3), axis-angles (B, 4)] of every pose bone, float32."""
-    n, out = len(obj.pose.bones), []
-    for name, width in FIELDS:
+def read(obj, fields=(0, 1, 2)):
+    """[quaternions (B, 4), eulers (B, 3), axis-angles (B, 4)] of every pose bone, float32
+    (None for the FIELDS not asked for)."""
+    n, out = len(obj.pose.bones), [None, None, None]
+    for f in fields:
+        name, width = FIELDS[f]
         buf = np.empty(n * width, np.float32)
         obj.pose.bones.foreach_get(name, buf)
-        out.append(buf.reshape(n, width))
+        out[f] = buf.reshape(n, width)
     return out
+
+
+def _fields(modes):
+    return tuple(sorted({0 if m == 'QUATERNION' else 2 if m == 'AXIS_ANGLE' else 1 for m in modes}))
 
 
 def axis_angle(quaternions):
@@ -44,11 +50,13 @@ def axis_angle(quaternions):
 
 def write(obj, indices, angles, quaternions):
     """Set the rotations of pose bones `indices` (into obj.pose.bones) to joint angles
-    (N, 3) ('YZX' Euler) = quaternions (N, 4); returns what stored() compares with."""
-    arrays = read(obj)
-    quat, euler, aa = (a.copy() for a in arrays)
+    (N, 3) ('YZX' Euler) = quaternions (N, 4); returns what matches() compares with."""
     pose_bones = obj.pose.bones
-    modes = [pose_bones[i].rotation_mode for i in indices]
+    modes = tuple(pose_bones[i].rotation_mode for i in indices)
+    fields = _fields(modes)
+    old = read(obj, fields)
+    new = [None if a is None else a.copy() for a in old]
+    quat, euler, aa = new
     idx = np.asarray(indices)
     q = np.asarray(quaternions, dtype=np.float64)
     is_q = np.array([m == 'QUATERNION' for m in modes])
@@ -64,21 +72,20 @@ def write(obj, indices, angles, quaternions):
             i = indices[j]
             euler[i] = Euler(angles[j], 'YZX').to_matrix().to_euler(mode, Euler(euler[i]))
     changed = False
-    for (name, _), old, new in zip(FIELDS, arrays, (quat, euler, aa)):
-        if not np.array_equal(old, new):
-            pose_bones.foreach_set(name, new.ravel())
+    for f in fields:
+        if not np.array_equal(old[f], new[f]):
+            pose_bones.foreach_set(FIELDS[f][0], new[f].ravel())
             changed = True
     if changed:
         obj.update_tag(refresh={'DATA'})
-    return [a[idx] for a in (quat, euler, aa)]  # as stored: foreach_set keeps float32 exactly
+    # As stored: foreach_set keeps float32 exactly.
+    return modes, fields, [new[f][idx] for f in fields]
 
 
-def stored(obj, indices):
-    """The bones' rotation values, to see later whether they still hold them. (A new
-    rotation_mode converts the values, so it shows as well.)"""
-    return [a[indices] for a in read(obj)]
-
-
-def matches(obj, indices, values):
+def matches(obj, indices, stored):
     """Whether the bones still hold what write() stored (not keyed over, undone or edited)."""
-    return all(np.array_equal(a, b) for a, b in zip(stored(obj, indices), values))
+    modes, fields, values = stored
+    if tuple(obj.pose.bones[i].rotation_mode for i in indices) != modes:
+        return False
+    now = read(obj, fields)
+    return all(np.array_equal(now[f][indices], v) for f, v in zip(fields, values))

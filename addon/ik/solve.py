@@ -64,15 +64,20 @@ def _set_status(chain, error=None, iterations=None, problem=""):
         chain["iterations_used"] = int(iterations)
 
 
-def update_chain(obj, index, force=False):
-    """Solve chain `index` of armature obj if anything changed; returns its _State or None."""
+def update_chain(obj, index, force=False, pose_unchanged=False):
+    """Solve chain `index` of armature obj if anything changed; returns its _State or None.
+    pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
+    change, no write of ours), so its bones need not be read again."""
     chain = obj.marionette_ik.chains[index]
     key = (obj.name, index)
     if not chain.enabled:
         _states.pop(key, None)
         return None
     state = _states.get(key)
-    rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
+    if pose_unchanged and state is not None and state.rest_key is not None:
+        rest_key = state.rest_key
+    else:
+        rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
     try:
         if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
             bones = None
@@ -96,7 +101,7 @@ def update_chain(obj, index, force=False):
     root = rig.root_frame(arm, obj.pose.bones[state.bones[0]])
     signature = (_settings_key(chain), root.tobytes(), target.tobytes(), None if pole is None else pole.tobytes())
     if state.signature == signature and not force:
-        if not pose.matches(obj, state.indices, state.stored):  # keyed over, undone or edited: put it back
+        if not pose_unchanged and not pose.matches(obj, state.indices, state.stored):  # keyed over, undone or edited: put it back
             state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
         return state
     if state.root is None or not (state.root == root).all():
@@ -114,10 +119,10 @@ def update_chain(obj, index, force=False):
     return state
 
 
-def update(obj, force=False):
+def update(obj, force=False, pose_unchanged=False):
     """Solve every enabled chain of armature obj that changed, in order."""
     if obj.mode == 'EDIT':  # bones are being rebuilt
         forget_rest(obj)
         return
     for index in range(len(obj.marionette_ik.chains)):
-        update_chain(obj, index, force)
+        update_chain(obj, index, force, pose_unchanged)

@@ -1,10 +1,15 @@
 """Helpers shared by the IK add-on suites: adding chains, settling the depsgraph,
 and reading what Blender evaluated (world-space joints of an armature)."""
+import os
+import sys
+
 import bpy
 import numpy as np
-from mathutils import Euler, Matrix, Vector
 
-from conftest import make_active
+from conftest import SOURCE, make_active
+
+sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+from fixtures.ik import random_tip as reachable_target  # noqa: E402,F401  (mathutils FK)
 
 
 def add_chain(obj_name, target, **kw):
@@ -41,17 +46,6 @@ def tip_error(obj, target):
 
 def reach(obj):
     return sum(b.length for b in obj.data.bones)
-
-
-def reachable_target(rng, obj, spread=0.5):
-    """A world-space point that some pose of obj's chain puts the tip on (FK by mathutils:
-    M_i = M_{i-1} (B_{i-1}.matrix_local^-1 B_i.matrix_local) R_i, random R_i)."""
-    M, parent = obj.matrix_world.copy(), None
-    for b in obj.data.bones:
-        local = b.matrix_local if parent is None else parent.matrix_local.inverted() @ b.matrix_local
-        M = M @ local @ Euler(rng.uniform(-spread, spread, 3), 'YZX').to_matrix().to_4x4()
-        parent = b
-    return Vector((M @ Matrix.Translation((0, parent.length, 0))).translation)
 
 
 def rotations(obj):
