@@ -57,9 +57,8 @@ def pose_matrices(obj, armature_obj, names):
     pose_bones.foreach_get("matrix", flat)
     # RNA matrices are stored column by column.
     pose = flat.reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
-    index = {b.name: i for i, b in enumerate(pose_bones)}
-    pose = pose[[index[n] for n in names]]
-    to_mesh = np.linalg.inv(matrix_rows(evaluated(obj).matrix_world)) @ matrix_rows(arm.matrix_world)
+    pose = pose[[pose_bones.find(n) for n in names]]
+    to_mesh = matrix_rows(evaluated(obj).matrix_world.inverted_safe() @ arm.matrix_world)
     return to_mesh @ pose
 
 

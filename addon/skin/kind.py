@@ -35,7 +35,8 @@ class SkinKind(DeformerKind):
         arm = deformer.control
         if len(s.bones) == 0:
             return "%s: not bound to %s (use Rebind)" % (deformer.name, arm.name)
-        missing = [b.name for b in s.bones if b.name not in arm.data.bones]
+        bones = arm.data.bones
+        missing = [b.name for b in s.bones if bones.find(b.name) < 0]
         if missing:
             return ("%s: bone %s no longer exists on %s (renamed or deleted?); rename it back, "
                     "or rename its vertex group and Rebind" % (deformer.name, ", ".join(repr(m) for m in missing), arm.name))

@@ -103,3 +103,26 @@ def evaluated_in_subprocess(blend, object_name, frame=None, addon=False):
         return np.load(out)
     finally:
         os.remove(out)
+
+
+def render_animation(blend, out_dir, addon, frames=(1, 10)):
+    """`blender -b FILE -a` as a render farm runs it, with or without Marionette;
+    returns {frame: RGBA pixels} for the first and last of `frames`."""
+    import subprocess
+    first, last = frames[0], frames[-1]
+    args = [bpy.app.binary_path, "-b", "--factory-startup", blend]
+    env = dict(os.environ)
+    if addon:
+        args += ["--addons", "marionette"]
+    else:
+        env["BLENDER_USER_SCRIPTS"] = "/nonexistent"
+    args += ["-o", str(out_dir / "f_####"), "-F", "PNG", "-s", str(first), "-e", str(last),
+             "-j", str(max(last - first, 1)), "-a"]
+    out = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
+    assert out.returncode == 0, out.stdout + out.stderr
+    pixels = {}
+    for f in (first, last):
+        img = bpy.data.images.load(str(out_dir / ("f_%04d.png" % f)))
+        pixels[f] = np.array(img.pixels[:])
+        bpy.data.images.remove(img)
+    return pixels

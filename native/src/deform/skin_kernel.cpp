@@ -167,13 +167,16 @@ void skin_range(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eig
 // Chunks of 1024 vertices handed out dynamically: the threads stay balanced
 // when some of them are slowed (other work on the cores, uneven influence counts).
 constexpr Eigen::Index kChunk = 1024;
+// Below this many vertices one thread is faster: waking a team costs more than
+// the work, and inside Blender the cores are shared with its own task pool.
+constexpr Eigen::Index kParallelMin = 32768;
 
 template <typename T, int Mode>
 void run(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eigen::Index n, bool normals, bool stretch) {
   auto range = normals ? (stretch ? &skin_range<T, Mode, true, true> : &skin_range<T, Mode, true, false>)
                        : (stretch ? &skin_range<T, Mode, false, true> : &skin_range<T, Mode, false, false>);
   const Eigen::Index chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(dynamic) if (chunks > 1)
+#pragma omp parallel for schedule(dynamic) if (n >= kParallelMin)
   for (Eigen::Index c = 0; c < chunks; ++c) range(B, W, io, c * kChunk, std::min(n, (c + 1) * kChunk));
 }
 
@@ -181,7 +184,7 @@ template <typename T>
 bool all_finite(const Eigen::Ref<const SkinRows<T>>& X) {
   const Eigen::Index chunks = (X.rows() + 16 * kChunk - 1) / (16 * kChunk);
   bool ok = true;
-#pragma omp parallel for schedule(static) reduction(&& : ok) if (chunks > 1)
+#pragma omp parallel for schedule(static) reduction(&& : ok) if (X.rows() >= kParallelMin)
   for (Eigen::Index c = 0; c < chunks; ++c) {
     const Eigen::Index first = c * 16 * kChunk;
     ok = ok && X.middleRows(first, std::min(16 * kChunk, X.rows() - first)).allFinite();

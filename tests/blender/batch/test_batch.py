@@ -7,7 +7,7 @@ import subprocess
 import bpy
 import pytest
 
-from conftest import FIXTURES, SOURCE
+from conftest import FIXTURES, SOURCE, render_animation
 
 BATCH = os.path.join(SOURCE, "scripts", "marionette-batch")
 
@@ -93,33 +93,13 @@ def test_render_without_camera_fails_clearly(scene_file, tmp_path):
     assert out.returncode != 0 and "has no camera" in out.stdout + out.stderr
 
 
-def _render_animation(blend, out_dir, addon):
-    """`blender -b FILE -a` as a render farm runs it, with or without Marionette."""
-    args = [bpy.app.binary_path, "-b", "--factory-startup", blend]
-    env = dict(os.environ)
-    if addon:
-        args += ["--addons", "marionette"]
-    else:
-        env["BLENDER_USER_SCRIPTS"] = "/nonexistent"
-    args += ["-o", str(out_dir / "f_####"), "-F", "PNG", "-s", "1", "-e", "10", "-j", "9", "-a"]
-    out = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
-    assert out.returncode == 0, out.stdout + out.stderr
-    import numpy as np
-    frames = {}
-    for f in (1, 10):
-        img = bpy.data.images.load(str(out_dir / ("f_%04d.png" % f)))
-        frames[f] = np.array(img.pixels[:])
-        bpy.data.images.remove(img)
-    return frames
-
-
 def test_render_animation_shows_each_frames_deformation(scene_file, tmp_path):
     import numpy as np
-    live = _render_animation(scene_file, tmp_path / "live", addon=True)
+    live = render_animation(scene_file, tmp_path / "live", addon=True)
     assert np.abs(live[1] - live[10]).max() > 0.05, "frames 1 and 10 should differ"
     # The same frames from a bake, rendered on a "node" without the add-on.
     out = run(scene_file, "bake", "--frames", "1-10")
     assert out.returncode == 0, out.stdout + out.stderr
-    baked = _render_animation(str(tmp_path / "shot.baked.blend"), tmp_path / "baked", addon=False)
+    baked = render_animation(str(tmp_path / "shot.baked.blend"), tmp_path / "baked", addon=False)
     for f in (1, 10):
         assert np.abs(live[f] - baked[f]).max() < 1e-3, "frame %d" % f
