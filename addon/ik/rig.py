@@ -109,15 +109,35 @@ def goal_position(arm_eval, goal_eval, bone):
     return np.array(arm_eval.matrix_world.inverted_safe() @ p, dtype=np.float64)
 
 
-def root_frame(arm_eval, root):
+def root_frame(arm_eval, root, posed):
     """(4, 4) armature-space frame of the root before its own rotation (see the module doc);
-    as Blender computes it, so possibly scaled: model() makes it rigid."""
-    parent = root.parent
-    M = root.bone.matrix_local @ Matrix.Translation(root.location)
-    if parent is not None:
-        P = arm_eval.pose.bones[parent.name]
-        M = P.matrix @ parent.bone.matrix_local.inverted() @ M
-    return np.array(M, dtype=np.float64)
+    as Blender computes it, so possibly scaled: model() makes it rigid.
+    posed: {bone name: (4, 4) pose matrix} of bones solved in this update (an earlier
+    chain the root hangs from, whose new pose Blender has not evaluated yet)."""
+    M = np.array(root.bone.matrix_local @ Matrix.Translation(root.location), dtype=np.float64)
+    if root.parent is None:
+        return M
+    return _pose_matrix(arm_eval, root.parent, posed) @ _relative_rest(root.parent, M)
+
+
+def _relative_rest(parent, child_rest):
+    return np.linalg.solve(np.array(parent.bone.matrix_local, dtype=np.float64), child_rest)
+
+
+def _pose_matrix(arm_eval, pose_bone, posed):
+    """pose_bone.matrix, from `posed` when it or an ancestor is there (then down through the
+    bones between by Blender's formula, P.matrix P.matrix_local^-1 M matrix_basis), else as
+    Blender evaluated it."""
+    between, b = [], pose_bone
+    while b is not None and b.name not in posed:
+        between.append(b)
+        b = b.parent
+    if b is None:
+        return np.array(arm_eval.pose.bones[pose_bone.name].matrix, dtype=np.float64)
+    M = posed[b.name]
+    for x in reversed(between):
+        M = M @ _relative_rest(x.parent, np.array(x.bone.matrix_local @ x.matrix_basis, dtype=np.float64))
+    return M
 
 
 def _rotation(A):

@@ -15,8 +15,8 @@ JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
 
 class _State:
     """What was last solved and written for one chain."""
-    __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature", "result",
-                 "stored")
+    __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
+                 "result", "stored", "frames")
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -64,10 +64,12 @@ def _set_status(chain, error=None, iterations=None, problem=""):
         chain["iterations_used"] = int(iterations)
 
 
-def update_chain(obj, index, force=False, pose_unchanged=False):
+def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     """Solve chain `index` of armature obj if anything changed; returns its _State or None.
     pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
-    change, no write of ours), so its bones need not be read again."""
+    change, no write of ours), so its bones need not be read again. posed: {bone name: (4, 4)}
+    pose matrices of chains solved before this one (see rig.root_frame); this one's are added."""
+    posed = {} if posed is None else posed
     chain = obj.marionette_ik.chains[index]
     key = (obj.name, index)
     if not chain.enabled:
@@ -98,11 +100,13 @@ def update_chain(obj, index, force=False, pose_unchanged=False):
     arm = evaluated(obj)
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
-    root = rig.root_frame(arm, obj.pose.bones[state.bones[0]])
+    root = rig.root_frame(arm, obj.pose.bones[state.bones[0]], posed)
     signature = (_settings_key(chain), root.tobytes(), target.tobytes(), None if pole is None else pole.tobytes())
     if state.signature == signature and not force:
-        if not pose_unchanged and not pose.matches(obj, state.indices, state.stored):  # keyed over, undone or edited: put it back
+        # Keyed over, undone or edited: put it back.
+        if not pose_unchanged and not pose.matches(obj, state.indices, state.stored):
             state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
+        posed.update(zip(state.bones, state.frames))
         return state
     if state.root is None or not (state.root == root).all():
         state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root
@@ -114,6 +118,8 @@ def update_chain(obj, index, force=False, pose_unchanged=False):
         _set_status(chain, problem="IK solve failed: %s" % ex)
         return None
     state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
+    state.frames = state.model.frames(state.result.angles)
+    posed.update(zip(state.bones, state.frames))
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
@@ -124,5 +130,18 @@ def update(obj, force=False, pose_unchanged=False):
     if obj.mode == 'EDIT':  # bones are being rebuilt
         forget_rest(obj)
         return
-    for index in range(len(obj.marionette_ik.chains)):
-        update_chain(obj, index, force, pose_unchanged)
+    posed = {}
+    for index in _order(obj):
+        update_chain(obj, index, force, pose_unchanged, posed)
+
+
+def _order(obj):
+    """Chain indices, those whose root is nearer the armature's root first: a chain that
+    hangs from another is solved after it, from its new pose."""
+    def root_depth(chain):
+        tip = obj.pose.bones.get(chain.tip)
+        if tip is None or chain.chain_length == 0:
+            return 0
+        return max(0, len(tip.parent_recursive) - chain.chain_length + 1)
+    chains = obj.marionette_ik.chains
+    return sorted(range(len(chains)), key=lambda i: root_depth(chains[i]))

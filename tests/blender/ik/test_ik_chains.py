@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
+from conftest import make_active
 from ik_common import add_chain, joints, reach, reachable_target, settle, target_position, tip_error
 
 MODES = ('QUATERNION', 'AXIS_ANGLE', 'XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY', 'ZYX')
@@ -112,3 +113,27 @@ def test_limits_change_the_result(open_fixture, rng):
         pb.use_ik_limit_x = pb.use_ik_limit_z = False
     settle()
     assert tip_error(obj, "target_limited") < 1e-5 * reach(obj) < limited
+
+
+@pytest.mark.parametrize("add_order", ["upper_first", "lower_first"])
+def test_chain_hanging_from_another_is_solved_from_its_new_pose(open_fixture, rng, add_order):
+    # Bones 0-4 reach one target, bones 5-9 (hanging from bone 4) another, in one update
+    # (and one frame_set) whichever chain was added first.
+    open_fixture("ik")
+    obj = bpy.data.objects["test_chain10"]
+    upper = bpy.data.objects["target_chain10"]
+    upper.animation_data_clear()
+    lower = bpy.data.objects["target_limb"]
+    specs = [("test_chain10_04", upper.name), ("test_chain10_09", lower.name)]
+    for tip, target in (specs if add_order == "upper_first" else specs[::-1]):
+        make_active(obj)
+        obj.data.bones.active = obj.data.bones[tip]
+        assert bpy.ops.marionette.ik_add(target=target, chain_length=5) == {'FINISHED'}
+    for _ in range(4):
+        P = joints(obj)
+        upper.location = Vector(P[0]) + Vector(rng.normal(size=3)).normalized() * rng.uniform(1.0, 2.2)
+        lower.location = upper.location + Vector(rng.normal(size=3)).normalized() * 1.5  # bone 5's new head
+        settle()
+        P = joints(obj)
+        assert np.linalg.norm(P[5] - target_position(upper.name)) < 2e-5 * reach(obj)
+        assert np.linalg.norm(P[10] - target_position(lower.name)) < 2e-5 * reach(obj)

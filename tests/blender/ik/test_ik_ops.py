@@ -173,3 +173,11 @@ def test_render_solves_for_the_rendered_frame(open_fixture, tmp_path):
     scene.frame_set(1)
     first = np.array([tuple(pb.matrix_basis.to_quaternion()) for pb in bpy.data.objects["test_chain10"].pose.bones])
     assert np.abs(np.abs((got * first).sum(axis=1)) - 1).max() > 1e-3
+
+
+def test_panel_and_operators_are_registered():
+    panel = bpy.types.MARIONETTE_PT_ik
+    assert panel.bl_parent_id == "MARIONETTE_PT_main" and panel.bl_category == "Marionette"
+    for op in ("ik_add", "ik_remove", "ik_bake"):
+        assert getattr(bpy.ops.marionette, op).get_rna_type().bl_rna.identifier
+    assert 'UNDO' in bpy.types.MARIONETTE_OT_ik_bake.bl_options
