@@ -215,3 +215,42 @@ def test_mask_and_strength_apply(skin):
     d = obj.marionette.deformers[0]
     d.strength = 0.25
     assert np.abs(evaluated_positions(obj) - (rest + 0.25 * (full - rest))).max() < 1e-5
+
+
+def _segment_distance(points, head, tail):
+    axis = tail - head
+    t = np.clip((points - head) @ axis / (axis @ axis), 0.0, 1.0)
+    return np.linalg.norm(points - (head + t[:, None] * axis), axis=1)
+
+
+def test_dqs_with_a_scaled_bone_keeps_the_rigid_invariants(open_fixture):
+    """With a scaled bone our DQS differs from Blender's Preserve Volume on purpose:
+    Blender splits a scaled bone about its rest head and orthogonalises its pose
+    matrix, we split M_i = [R_i | t_i] S_i by the polar decomposition (Maya's
+    dqsSupportNonRigid). So instead of equality: vertices on the rigidly posed
+    bone keep their distance to it, and vertices wholly on the scaled bone
+    follow its full matrix exactly."""
+    open_fixture("skin")
+    obj, rig = bpy.data.objects["test_skin_twist"], bpy.data.objects["twist_rig"]
+    make_active(obj)
+    assert bpy.ops.marionette.skin_add(armature=rig.name, method='DQS') == {'FINISHED'}
+    root, end = rig.pose.bones
+    root.rotation_mode = end.rotation_mode = 'XYZ'
+    root.rotation_euler, root.location = (0.5, -0.3, 0.8), (0.1, 0.2, -0.1)
+    end.rotation_euler, end.scale = (0.0, 0.7, -0.4), (1.4, 1.1, 0.8)
+    bpy.context.view_layer.update()
+    rest, got = rest_positions(obj), evaluated_positions(obj)
+    to_mesh = obj.matrix_world.inverted() @ rig.matrix_world
+    weights = np.array([[g.weight for g in v.groups] for v in obj.data.vertices])
+    on_root, on_end = weights[:, 0] == 1.0, weights[:, 1] == 1.0
+    assert on_root.sum() > 50 and on_end.sum() > 50
+
+    def segment(bone, posed):
+        m = to_mesh @ (bone.matrix if posed else bone.bone.matrix_local)
+        return np.array(m @ Vector((0, 0, 0))), np.array(m @ Vector((0, bone.bone.length, 0)))
+    d_rest = _segment_distance(rest[on_root], *segment(root, False))
+    d_posed = _segment_distance(got[on_root], *segment(root, True))
+    assert np.abs(d_rest - d_posed).max() < 1e-5
+    m = to_mesh @ end.matrix @ end.bone.matrix_local.inverted() @ to_mesh.inverted()
+    want = np.array([m @ Vector(p) for p in rest[on_end]])
+    assert np.abs(got[on_end] - want).max() < 1e-5
