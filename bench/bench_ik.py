@@ -55,6 +55,8 @@ def _tip(arm):
 
 
 def _measure(arm, target, targets, repeat):
+    """(ms, worst error) of moving the target then evaluating (drag), and of frame_set
+    with the target keyed on those positions (playback)."""
     step, errors = [0], []
 
     def move():
@@ -64,8 +66,22 @@ def _measure(arm, target, targets, repeat):
         bpy.context.view_layer.update()
         errors.append((_tip(arm) - p).length)
 
-    ms = median_ms(move, repeat=repeat, warmup=2)
-    return ms, max(errors[2:])
+    drag = median_ms(move, repeat=repeat, warmup=2), max(errors[2:])
+    for frame, p in enumerate(targets, 1):
+        target.location = p
+        target.keyframe_insert("location", frame=frame)
+    for fc in target.animation_data.action.fcurves:
+        for k in fc.keyframe_points:
+            k.interpolation = 'CONSTANT'
+    step[0], errors[:] = 0, []
+
+    def play():
+        k = step[0] % len(targets)
+        step[0] += 1
+        bpy.context.scene.frame_set(k + 1)
+        errors.append((_tip(arm) - targets[k]).length)
+
+    return drag, (median_ms(play, repeat=repeat, warmup=2), max(errors[2:]))
 
 
 def marionette(n, targets, repeat):
@@ -76,7 +92,7 @@ def marionette(n, targets, repeat):
     arm.data.bones.active = arm.data.bones[-1]
     solver = 'LIMB' if n == 2 else 'DLS'
     assert bpy.ops.marionette.ik_add(target=target.name, chain_length=n, solver=solver) == {'FINISHED'}
-    ms, error = _measure(arm, target, targets, repeat)
+    measured = _measure(arm, target, targets, repeat)
     from marionette.ik import solve
     state, chain = solve._states[(arm.name, 0)], arm.marionette_ik.chains[0]
     local = [np.array(arm.matrix_world.inverted() @ p) for p in targets]
@@ -87,7 +103,7 @@ def marionette(n, targets, repeat):
         k[0] += 1
 
     native_ms = median_ms(native_solve, repeat=max(repeat, 25), warmup=3)
-    return ms, error, native_ms, solver
+    return measured, native_ms, solver
 
 
 def blender_ik(n, targets, repeat):
@@ -100,16 +116,21 @@ def blender_ik(n, targets, repeat):
     return _measure(arm, target, targets, repeat)
 
 
+def _err(e):
+    return float("%.3g" % e)
+
+
 def run(ctx):
     sizes = (2, 10, 30) if ctx.quick else (2, 10, 30, 100)
     for n in sizes:
-        repeat = 3 if ctx.quick else (5 if n >= 100 else 9)
+        repeat = 3 if ctx.quick else (7 if n >= 100 else 15)
         targets = _targets(n, repeat + 2)
-        ours, ours_err, native_ms, solver = marionette(n, targets, repeat)
-        theirs, theirs_err = blender_ik(n, targets, repeat)
-        ctx.record("ik %s move target -> pose evaluated" % solver.lower(), n, ours,
-                   "blender standard ik constraint", theirs,
-                   ours_error=float("%.3g" % ours_err), blender_error=float("%.3g" % theirs_err),
-                   native_solve_ms=round(native_ms, 4))
-        ctx.record("ik %s native solve" % solver.lower(), n, native_ms, "blender standard ik constraint", theirs,
-                   ours_error=float("%.3g" % ours_err))
+        ours, native_ms, solver = marionette(n, targets, repeat)
+        theirs = blender_ik(n, targets, repeat)
+        name = solver.lower()
+        for (case, (o_ms, o_err), (b_ms, b_err)) in zip(("move target -> pose evaluated", "frame_set, keyed target"),
+                                                        ours, theirs):
+            ctx.record("ik %s %s" % (name, case), n, o_ms, "blender standard ik constraint", b_ms,
+                       ours_error=_err(o_err), blender_error=_err(b_err), native_solve_ms=round(native_ms, 4))
+        ctx.record("ik %s native solve" % name, n, native_ms, "blender standard ik constraint (end to end)",
+                   theirs[0][0], ours_error=_err(ours[0][1]))

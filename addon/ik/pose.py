@@ -32,6 +32,12 @@ def read(obj, fields=(0, 1, 2)):
     return out
 
 
+def _modes(obj, indices):
+    # Iterating is linear; pose.bones[i] walks the bone list from the start every time.
+    every = [pb.rotation_mode for pb in obj.pose.bones]
+    return tuple(every[i] for i in indices)
+
+
 def _fields(modes):
     return tuple(sorted({0 if m == 'QUATERNION' else 2 if m == 'AXIS_ANGLE' else 1 for m in modes}))
 
@@ -52,7 +58,7 @@ def write(obj, indices, angles, quaternions):
     """Set the rotations of pose bones `indices` (into obj.pose.bones) to joint angles
     (N, 3) ('YZX' Euler) = quaternions (N, 4); returns what matches() compares with."""
     pose_bones = obj.pose.bones
-    modes = tuple(pose_bones[i].rotation_mode for i in indices)
+    modes = _modes(obj, indices)
     fields = _fields(modes)
     old = read(obj, fields)
     new = [None if a is None else a.copy() for a in old]
@@ -85,7 +91,7 @@ def write(obj, indices, angles, quaternions):
 def matches(obj, indices, stored):
     """Whether the bones still hold what write() stored (not keyed over, undone or edited)."""
     modes, fields, values = stored
-    if tuple(obj.pose.bones[i].rotation_mode for i in indices) != modes:
+    if _modes(obj, indices) != modes:
         return False
     now = read(obj, fields)
     return all(np.array_equal(now[f][indices], v) for f, v in zip(fields, values))

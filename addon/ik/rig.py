@@ -99,29 +99,25 @@ def check_goals(obj, names, chain, need_target=True):
         _check_goal(obj, names, chain.pole, chain.pole_bone, "pole")
 
 
+# The per-update math below stays in mathutils: Blender's own matrices are float32, and
+# converting a Matrix to numpy costs more (15 us) than the whole product chain.
+
 def goal_position(arm_eval, goal_eval, bone):
-    """A target or pole position in the (evaluated) armature's space, as float64 (3,)."""
+    """A target or pole position in the (evaluated) armature's space, as a tuple (x, y, z)."""
     world = goal_eval.matrix_world
-    if goal_eval.type == 'ARMATURE' and bone:
-        p = world @ goal_eval.pose.bones[bone].head
-    else:
-        p = world.translation
-    return np.array(arm_eval.matrix_world.inverted_safe() @ p, dtype=np.float64)
+    p = world @ goal_eval.pose.bones[bone].head if goal_eval.type == 'ARMATURE' and bone else world.translation
+    return (arm_eval.matrix_world.inverted_safe() @ p)[:]
 
 
 def root_frame(arm_eval, root, posed):
-    """(4, 4) armature-space frame of the root before its own rotation (see the module doc);
-    as Blender computes it, so possibly scaled: model() makes it rigid.
-    posed: {bone name: (4, 4) pose matrix} of bones solved in this update (an earlier
-    chain the root hangs from, whose new pose Blender has not evaluated yet)."""
-    M = np.array(root.bone.matrix_local @ Matrix.Translation(root.location), dtype=np.float64)
+    """Matrix: the armature-space frame of the root before its own rotation (see the module
+    doc); as Blender computes it, so possibly scaled: model() makes it rigid.
+    posed: {bone name: ((K, 4, 4) frames, index)}, pose matrices of bones solved in this
+    update (an earlier chain the root hangs from, not yet evaluated by Blender)."""
+    M = root.bone.matrix_local @ Matrix.Translation(root.location)
     if root.parent is None:
         return M
-    return _pose_matrix(arm_eval, root.parent, posed) @ _relative_rest(root.parent, M)
-
-
-def _relative_rest(parent, child_rest):
-    return np.linalg.solve(np.array(parent.bone.matrix_local, dtype=np.float64), child_rest)
+    return _pose_matrix(arm_eval, root.parent, posed) @ root.parent.bone.matrix_local.inverted() @ M
 
 
 def _pose_matrix(arm_eval, pose_bone, posed):
@@ -133,11 +129,17 @@ def _pose_matrix(arm_eval, pose_bone, posed):
         between.append(b)
         b = b.parent
     if b is None:
-        return np.array(arm_eval.pose.bones[pose_bone.name].matrix, dtype=np.float64)
-    M = posed[b.name]
+        return arm_eval.pose.bones[pose_bone.name].matrix
+    frames, j = posed[b.name]
+    M = Matrix(frames[j].tolist())
     for x in reversed(between):
-        M = M @ _relative_rest(x.parent, np.array(x.bone.matrix_local @ x.matrix_basis, dtype=np.float64))
+        M = M @ x.parent.bone.matrix_local.inverted() @ x.bone.matrix_local @ x.matrix_basis
     return M
+
+
+def as_array(M):
+    """A mathutils Matrix as a float64 numpy array (faster than np.array(M))."""
+    return np.array([row[:] for row in M], dtype=np.float64)
 
 
 def _rotation(A):
@@ -190,11 +192,11 @@ def armature_key(obj):
 
 
 def model(root_frame_, rest, lengths, settings):
-    """The native IKChain: rest transforms with the root frame, Blender's IK settings."""
+    """The native IKChain: rest transforms with the root frame (a Matrix), Blender's IK settings."""
     rest = rest.copy()
-    rest[0] = root_frame_
+    rest[0] = as_array(root_frame_)
     # A scaled parent would scale the chain; the native chain wants a rigid frame.
-    rest[0, :3, :3] = _rotation(root_frame_[:3, :3])
+    rest[0, :3, :3] = _rotation(rest[0, :3, :3])
     chain = native.IKChain(rest, lengths)
     chain.locked = settings["lock_ik_%s"].astype(bool)
     chain.limits_min = settings["ik_min_%s"].astype(np.float64)

@@ -6,6 +6,8 @@ another machine, and in a bake. A chain's signature holds all of those; when it
 is unchanged and the bones still hold what was written, nothing happens (no
 solve and no write, so our own writes do not trigger another round).
 """
+import numpy as np
+
 from .. import native
 from ..stack.evaluation_context import evaluated
 from . import pose, rig
@@ -101,25 +103,26 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
     root = rig.root_frame(arm, obj.pose.bones[state.bones[0]], posed)
-    signature = (_settings_key(chain), root.tobytes(), target.tobytes(), None if pole is None else pole.tobytes())
+    root_key = tuple(map(tuple, root))
+    signature = (_settings_key(chain), root_key, target, pole)
     if state.signature == signature and not force:
         # Keyed over, undone or edited: put it back.
         if not pose_unchanged and not pose.matches(obj, state.indices, state.stored):
             state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
-        posed.update(zip(state.bones, state.frames))
+        posed.update((name, (state.frames, j)) for j, name in enumerate(state.bones))
         return state
-    if state.root is None or not (state.root == root).all():
-        state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root
+    if state.root != root_key:
+        state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root_key
     state.signature = signature
     try:
-        state.result = solve_native(state.model, chain, target, pole)
+        state.result = solve_native(state.model, chain, np.array(target), None if pole is None else np.array(pole))
     except ValueError as ex:  # native.InvalidInput: NaN targets and the like
         _states.pop(key, None)
         _set_status(chain, problem="IK solve failed: %s" % ex)
         return None
     state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
     state.frames = state.model.frames(state.result.angles)
-    posed.update(zip(state.bones, state.frames))
+    posed.update((name, (state.frames, j)) for j, name in enumerate(state.bones))
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
