@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include "arrays.h"
 #include "marionette/osd/bezier_family.h"
@@ -89,19 +90,45 @@ py::tuple polygonise_py(const Family& f, const py::object& controls, int n) {
   return py::make_tuple(to_numpy(V), to_numpy(Q), to_numpy(UV), to_numpy(faces));
 }
 
-PyBinding bind_py(const Family& f, const py::object& controls, const py::object& vertices, int grid, int candidates,
-                  int iterations) {
+struct PyLocator {
+  Family family;
+  std::shared_ptr<const CageLocator> locator;
+  PyBinding bind(const py::object& vertices) const {
+    const auto v = bind::batch<double>(vertices, {3}, "vertices");
+    PyBinding out{family, {}};
+    py::gil_scoped_release release;
+    out.binding = locator->bind(Eigen::Map<const Points>(v.array.data(), v.size(), 3));
+    return out;
+  }
+};
+
+PyLocator locator_py(const Family& f, const py::object& controls, int grid, int iterations) {
   const CageSurface s(f, points_of(controls, "controls"));
-  const auto v = bind::batch<double>(vertices, {3}, "vertices");
   CageBindOptions o;
   o.grid = grid;
-  o.candidates = candidates;
   o.iterations = iterations;
+  py::gil_scoped_release release;
+  return PyLocator{f, std::make_shared<const CageLocator>(s, o)};
+}
+
+// A binding from stored arrays (a saved file): checked against the family.
+PyBinding binding_py(const Family& f, const py::object& faces, const py::object& uv, const py::object& offsets) {
+  const auto fa = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(faces);
+  require(bool(fa) && fa.ndim() == 1, "faces: expected a 1-d integer array");
+  const Eigen::Index n = fa.shape(0);
+  const auto u = bind::batch<double>(py::module_::import("numpy").attr("asarray")(uv, "float64"), {2}, "uv");
+  const auto o = bind::batch<double>(py::module_::import("numpy").attr("asarray")(offsets, "float64"), {3}, "offsets");
+  require(u.size() == n && o.size() == n, "faces, uv and offsets differ in length");
   PyBinding out{f, {}};
-  {
-    py::gil_scoped_release release;
-    out.binding = cage_bind(s, Eigen::Map<const Points>(v.array.data(), v.size(), 3), o);
-  }
+  out.binding.faces = Eigen::Map<const Eigen::VectorXi>(fa.data(), n);
+  out.binding.uv = Eigen::Map<const Params>(u.array.data(), n, 2);
+  out.binding.offsets = Eigen::Map<const Points>(o.array.data(), n, 3);
+  const int nf = f->num_faces();
+  for (Eigen::Index i = 0; i < n; ++i)
+    require(out.binding.faces[i] >= 0 && out.binding.faces[i] < nf,
+            "faces: index " + std::to_string(out.binding.faces[i]) + " outside this cage's " + std::to_string(nf) +
+                " faces (the cage changed since binding)");
+  require((out.binding.uv.array() >= 0).all() && (out.binding.uv.array() <= 1).all(), "uv: expected values in [0, 1]");
   return out;
 }
 
@@ -119,9 +146,21 @@ Methods take the control points (num_controls, 3) (any shape ending in 3).)doc")
       .def("polygonise", &polygonise_py, arg("controls"), arg("subdivisions"),
            R"doc((vertices (F(n+1)^2, 3), quads (F n^2, 4), uv (F(n+1)^2, 2), faces (F(n+1)^2,)):
 each face sampled on an (n+1)^2 grid, vertices not welded across faces, uv per face.)doc")
-      .def("bind", &bind_py, arg("controls"), arg("vertices"), arg("grid") = 8, arg("candidates") = 4,
-           arg("iterations") = 16,
-           "Bind mesh vertices (V, 3) to their closest surface points; returns a CageBinding.");
+      .def("locator", &locator_py, arg("controls"), arg("grid") = 12, arg("iterations") = 16,
+           "A closest-point search structure over the surface with these controls (rest pose); "
+           "its .bind(vertices) may be called on chunks of a large mesh.")
+      .def(
+          "bind",
+          [](const Family& f, const py::object& controls, const py::object& vertices, int grid, int iterations) {
+            return locator_py(f, controls, grid, iterations).bind(vertices);
+          },
+          arg("controls"), arg("vertices"), arg("grid") = 12, arg("iterations") = 16,
+          "Bind mesh vertices (V, 3) to their closest surface points; returns a CageBinding.")
+      .def("binding", &binding_py, arg("faces"), arg("uv"), arg("offsets"),
+           "A CageBinding from stored faces (V,), uv (V, 2) and offsets (V, 3), checked against this cage.");
+
+  py::class_<PyLocator>(m, "CageLocator", "Closest points on a cage surface (best-first search over face boxes + Newton).")
+      .def("bind", &PyLocator::bind, arg("vertices"), "Bind vertices (V, 3); returns a CageBinding.");
 
   py::class_<CatmullClarkFamily, SurfaceFamily, std::shared_ptr<CatmullClarkFamily>>(m, "CatmullClarkCage", R"doc(
 Catmull-Clark limit surface of a polygon cage, evaluated by OpenSubdiv.
@@ -151,7 +190,7 @@ non-manifold or malformed topology.)doc")
 A cage of bicubic Bezier patches; controls are (patches, 4, 4, 3), b[f][i][j] with i along u.)doc")
       .def(py::init<int>(), arg("patch_count"));
 
-  py::class_<PyBinding>(m, "CageBinding", "Mesh vertices bound to a cage surface (face, uv, offset in the (t, b, n) frame).")
+  py::class_<PyBinding>(m, "CageBinding", "Mesh vertices bound to a cage surface: face, uv and offset (a, b, c), p = S + a Du + b Dv + c N, N = Du x Dv / sqrt|Du x Dv|.")
       .def("deform", &PyBinding::deform, arg("controls"), "Deformed vertex positions (V, 3) float32.")
       .def_property_readonly("faces", [](const PyBinding& b) { return to_numpy(b.binding.faces); })
       .def_property_readonly("uv", [](const PyBinding& b) { return to_numpy(b.binding.uv); })

@@ -22,10 +22,10 @@ void BezierFamily::basis(int face, double u, double v, PatchBasis& b, bool secon
   double bu[4], bv[4], qu[3], qv[3], du[4], dv[4], duu[4], dvv[4];
   const double lu[2] = {1 - u, u}, lv[2] = {1 - v, v};
   auto lin = [](const double* l, int k) { return k >= 0 && k <= 1 ? l[k] : 0.0; };
-  bernstein(3, u, bu);
-  bernstein(3, v, bv);
-  bernstein(2, u, qu);
-  bernstein(2, v, qv);
+  bernstein_basis(3, u, bu);
+  bernstein_basis(3, v, bv);
+  bernstein_basis(2, u, qu);
+  bernstein_basis(2, v, qv);
   for (int i = 0; i < 4; ++i) {
     du[i] = 3.0 * ((i > 0 ? qu[i - 1] : 0.0) - (i < 3 ? qu[i] : 0.0));
     dv[i] = 3.0 * ((i > 0 ? qv[i - 1] : 0.0) - (i < 3 ? qv[i] : 0.0));

@@ -1,10 +1,13 @@
 #include "marionette/osd/cage_bind.h"
 
+#include <Eigen/Geometry>
+#include <Eigen/QR>
+
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
-#include <vector>
+#include <numeric>
+#include <queue>
 
 #include "marionette/error.h"
 
@@ -12,101 +15,10 @@ namespace marionette::osd {
 
 namespace {
 
-struct Sample {
-  Eigen::Vector3d p;
-  int face;
-  double u, v;
-};
-
-// Uniform grid over surface samples, cells stored CSR-style.
-class SampleGrid {
- public:
-  explicit SampleGrid(std::vector<Sample> samples) : samples_(std::move(samples)) {
-    lo_ = hi_ = samples_[0].p;
-    for (const auto& s : samples_) {
-      lo_ = lo_.cwiseMin(s.p);
-      hi_ = hi_.cwiseMax(s.p);
-    }
-    const double n = double(samples_.size());
-    const Eigen::Vector3d extent = (hi_ - lo_).cwiseMax(1e-9 * std::max(1.0, (hi_ - lo_).maxCoeff()));
-    // About one sample per cell along a flat surface, but no more than 2 cells
-    // per sample over the bounding box (a closed cage fills little of its box).
-    h_ = std::max(extent.maxCoeff() / std::sqrt(n), std::cbrt(extent.prod() / (2.0 * n)));
-    for (int a = 0; a < 3; ++a) dims_[a] = std::max(1, int(std::ceil(extent[a] / h_)));
-    std::vector<int> cell(samples_.size());
-    start_.assign(size_t(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
-    for (size_t i = 0; i < samples_.size(); ++i) {
-      cell[i] = index(coords(samples_[i].p));
-      ++start_[cell[i] + 1];
-    }
-    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-    order_.resize(samples_.size());
-    std::vector<int> fill(start_.begin(), start_.end() - 1);
-    for (size_t i = 0; i < samples_.size(); ++i) order_[fill[cell[i]]++] = int(i);
-  }
-
-  // The samples of the k distinct faces nearest to p (one sample per face).
-  // Faces farther than the nearest sample plus `slack` are not wanted either.
-  void nearest_faces(const Eigen::Vector3d& p, int k, double slack, std::vector<std::pair<double, int>>& best) const {
-    best.clear();  // (squared distance, sample), sorted, distinct faces
-    const auto c = coords(p);
-    const int max_ring = std::max({dims_[0], dims_[1], dims_[2]});
-    for (int r = 0; r <= max_ring; ++r) {
-      // Every cell of ring r is at least (r - 1) h from p (p may lie outside the grid).
-      if (r >= 1 && !best.empty()) {
-        const double reach = (r - 1) * h_;
-        if (int(best.size()) == k && reach * reach > best.back().first) break;
-        if (reach > std::sqrt(best.front().first) + slack) break;
-      }
-      for (int x = c[0] - r; x <= c[0] + r; ++x) {
-        if (x < 0 || x >= dims_[0]) continue;
-        for (int y = c[1] - r; y <= c[1] + r; ++y) {
-          if (y < 0 || y >= dims_[1]) continue;
-          const bool shell = std::abs(x - c[0]) == r || std::abs(y - c[1]) == r;
-          for (int z = c[2] - r; z <= c[2] + r; z += (shell || r == 0) ? 1 : 2 * r) {
-            if (z < 0 || z >= dims_[2]) continue;
-            const int cell = index({x, y, z});
-            for (int j = start_[cell]; j < start_[cell + 1]; ++j) offer(p, order_[j], k, best);
-          }
-        }
-      }
-    }
-  }
-
-  const Sample& sample(int i) const { return samples_[size_t(i)]; }
-
- private:
-  std::array<int, 3> coords(const Eigen::Vector3d& p) const {
-    std::array<int, 3> c;
-    for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / h_)), 0, dims_[a] - 1);
-    return c;
-  }
-  int index(const std::array<int, 3>& c) const { return (c[0] * dims_[1] + c[1]) * dims_[2] + c[2]; }
-
-  void offer(const Eigen::Vector3d& p, int i, int k, std::vector<std::pair<double, int>>& best) const {
-    const double d = (samples_[size_t(i)].p - p).squaredNorm();
-    const int face = samples_[size_t(i)].face;
-    auto same = std::find_if(best.begin(), best.end(), [&](const auto& b) { return sample(b.second).face == face; });
-    if (same != best.end()) {
-      if (d >= same->first) return;
-      best.erase(same);
-    } else if (int(best.size()) == k) {
-      if (d >= best.back().first) return;
-      best.pop_back();
-    }
-    best.insert(std::upper_bound(best.begin(), best.end(), std::make_pair(d, i)), {d, i});
-  }
-
-  std::vector<Sample> samples_;
-  std::vector<int> start_, order_;
-  Eigen::Vector3d lo_, hi_;
-  double h_;
-  std::array<int, 3> dims_;
-};
-
 // Newton on |S(u, v) - p|^2 / 2 within one face, (u, v) kept in [0, 1]^2 by
 // projection, with step halving so the distance never grows. Falls back to the
 // Gauss-Newton (first-order) Hessian where the full one is not positive definite.
+// Returns the squared distance.
 double closest_on_face(const CageSurface& surface, int face, const Eigen::Vector3d& p, int iterations,
                        double& u, double& v) {
   Eigen::Vector3d P, Du, Dv, Duu, Duv, Dvv;
@@ -144,80 +56,163 @@ double closest_on_face(const CageSurface& surface, int face, const Eigen::Vector
     const double step = std::abs(nu - u) + std::abs(nv - v);
     u = nu;
     v = nv;
-    if (step < 1e-12) break;
+    if (step < 1e-11) break;
   }
   return d;
 }
 
+double box_distance2(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).squaredNorm();
+}
+
+// Offsets in offset_frame() coordinates. Where the frame is singular (parallel
+// or vanishing tangents, e.g. a collapsed Bezier edge) the point moves a little
+// into the face, where it is not, so the offset can still be expressed exactly.
+void attach(const CageSurface& surface, int face, double& u, double& v, const Eigen::Vector3d& p,
+            Eigen::Ref<Eigen::RowVector3d> offset) {
+  Eigen::Vector3d P, Du, Dv;
+  for (int attempt = 0;; ++attempt) {
+    surface.evaluate(face, u, v, P, Du, Dv);
+    const double scale = 0.5 * (Du.squaredNorm() + Dv.squaredNorm());
+    if (Du.cross(Dv).norm() > 1e-9 * scale || attempt == 8) break;
+    u += (0.5 - u) * 1e-3 * (1 << attempt);
+    v += (0.5 - v) * 1e-3 * (1 << attempt);
+  }
+  const Eigen::Matrix3d J = offset_frame(Du, Dv);
+  offset = J.completeOrthogonalDecomposition().solve(p - P).transpose();
+}
+
 }  // namespace
 
-CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>& vertices,
-                      const CageBindOptions& options) {
-  require(options.grid >= 1 && options.candidates >= 1 && options.iterations >= 1,
-          "cage bind: grid, candidates and iterations must be >= 1");
-  require(vertices.allFinite(), "cage bind: vertices contain NaN or infinite values");
-  const int nf = surface.family().num_faces(), g = options.grid;
-  std::vector<Sample> samples(size_t(nf) * (g + 1) * (g + 1));
+CageLocator::CageLocator(const CageSurface& surface, const CageBindOptions& options)
+    : surface_(surface), options_(options) {
+  require(options.grid >= 1 && options.iterations >= 1, "cage bind: grid and iterations must be >= 1");
+  const int nf = surface.family().num_faces(), g = options.grid, s = g + 1;
+  samples_per_face_ = s * s;
+  samples_.resize(Eigen::Index(nf) * s * s, 3);
+  pad_.assign(size_t(nf), 0.0);
+  lo_.resize(size_t(nf));
+  hi_.resize(size_t(nf));
 #pragma omp parallel for schedule(static)
-  for (int f = 0; f < nf; ++f)
-    for (int i = 0; i <= g; ++i)
-      for (int j = 0; j <= g; ++j) {
-        Sample& s = samples[(size_t(f) * (g + 1) + i) * (g + 1) + j];
-        Eigen::Vector3d Du, Dv;
-        s.face = f;
-        s.u = double(i) / g;
-        s.v = double(j) / g;
-        surface.evaluate(f, s.u, s.v, s.p, Du, Dv);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Index base = Eigen::Index(f) * s * s;
+    for (int i = 0; i < s; ++i)
+      for (int j = 0; j < s; ++j) {
+        Eigen::Vector3d P, Du, Dv;
+        surface.evaluate(f, double(i) / g, double(j) / g, P, Du, Dv);
+        samples_.row(base + i * s + j) = P.transpose();
       }
-  // Largest distance between neighbouring samples of a face: a face's closest
-  // point lies within it of one of the face's samples.
-  double gap = 0;
-  for (int f = 0; f < nf; ++f)
-    for (int i = 0; i <= g; ++i)
-      for (int j = 0; j <= g; ++j) {
-        const auto& a = samples[(size_t(f) * (g + 1) + i) * (g + 1) + j].p;
-        if (i < g) gap = std::max(gap, (samples[(size_t(f) * (g + 1) + i + 1) * (g + 1) + j].p - a).norm());
-        if (j < g) gap = std::max(gap, (samples[(size_t(f) * (g + 1) + i) * (g + 1) + j + 1].p - a).norm());
+    // Every point of a flat cell lies within half its longer diagonal of a
+    // corner; the surface's bulge over the cell (at its centre, against the
+    // corners' mean) is added with a safety factor.
+    double pad = 0;
+    for (int i = 0; i < g; ++i)
+      for (int j = 0; j < g; ++j) {
+        const auto a = samples_.row(base + i * s + j), b = samples_.row(base + (i + 1) * s + j + 1);
+        const auto c = samples_.row(base + (i + 1) * s + j), d = samples_.row(base + i * s + j + 1);
+        Eigen::Vector3d M, Du, Dv;
+        surface.evaluate(f, (i + 0.5) / g, (j + 0.5) / g, M, Du, Dv);
+        const double bulge = (M.transpose() - 0.25 * (a + b + c + d)).norm();
+        pad = std::max(pad, 0.5 * std::max((a - b).norm(), (c - d).norm()) + 2 * bulge);
       }
-  const SampleGrid grid(std::move(samples));
+    pad_[size_t(f)] = pad;
+    const auto block = samples_.middleRows(base, s * s);
+    lo_[size_t(f)] = block.colwise().minCoeff().transpose().array() - pad;
+    hi_[size_t(f)] = block.colwise().maxCoeff().transpose().array() + pad;
+  }
+  order_.resize(size_t(nf));
+  std::iota(order_.begin(), order_.end(), 0);
+  nodes_.reserve(size_t(2 * nf));
+  build(0, nf);
+}
 
+// Median split along the longest axis of the face boxes' centres; leaves of <= 4 faces.
+int CageLocator::build(int first, int count) {
+  const int id = int(nodes_.size());
+  nodes_.push_back({});
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  Eigen::Vector3d clo = lo, chi = hi;
+  for (int k = first; k < first + count; ++k) {
+    const size_t f = size_t(order_[size_t(k)]);
+    lo = lo.cwiseMin(lo_[f]);
+    hi = hi.cwiseMax(hi_[f]);
+    const Eigen::Vector3d c = 0.5 * (lo_[f] + hi_[f]);
+    clo = clo.cwiseMin(c);
+    chi = chi.cwiseMax(c);
+  }
+  int left = -1, right = -1;
+  if (count > 4) {
+    int axis;
+    (chi - clo).maxCoeff(&axis);
+    const auto mid = order_.begin() + first + count / 2;
+    std::nth_element(order_.begin() + first, mid, order_.begin() + first + count, [&](int a, int b) {
+      return lo_[size_t(a)][axis] + hi_[size_t(a)][axis] < lo_[size_t(b)][axis] + hi_[size_t(b)][axis];
+    });
+    left = build(first, count / 2);
+    right = build(first + count / 2, count - count / 2);
+  }
+  nodes_[size_t(id)] = {lo, hi, first, count, left, right};
+  return id;
+}
+
+double CageLocator::closest(const Eigen::Vector3d& p, int& face, double& u, double& v) const {
+  double best = std::numeric_limits<double>::infinity();
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  queue.emplace(box_distance2(p, nodes_[0].lo, nodes_[0].hi), 0);
+  const int s = options_.grid + 1;
+  while (!queue.empty()) {
+    const auto [d2, id] = queue.top();
+    queue.pop();
+    if (d2 >= best) break;
+    const Node& node = nodes_[size_t(id)];
+    if (node.left >= 0) {
+      for (int child : {node.left, node.right}) {
+        const double c2 = box_distance2(p, nodes_[size_t(child)].lo, nodes_[size_t(child)].hi);
+        if (c2 < best) queue.emplace(c2, child);
+      }
+      continue;
+    }
+    for (int k = node.first; k < node.first + node.count; ++k) {
+      const int f = order_[size_t(k)];
+      if (box_distance2(p, lo_[size_t(f)], hi_[size_t(f)]) >= best) continue;
+      const Eigen::Index base = Eigen::Index(f) * samples_per_face_;
+      Eigen::Index nearest;
+      const double s2 = (samples_.middleRows(base, samples_per_face_).rowwise() - p.transpose())
+                            .rowwise().squaredNorm().minCoeff(&nearest);
+      const double lower = std::max(0.0, std::sqrt(s2) - pad_[size_t(f)]);
+      if (lower * lower >= best) continue;
+      double fu = double(nearest / s) / options_.grid, fv = double(nearest % s) / options_.grid;
+      const double d = closest_on_face(surface_, f, p, options_.iterations, fu, fv);
+      if (d < best) best = d, face = f, u = fu, v = fv;
+    }
+  }
+  return best;
+}
+
+CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
+  require(vertices.allFinite(), "cage bind: vertices contain NaN or infinite values");
   const Eigen::Index n = vertices.rows();
   CageBinding out;
   out.faces.resize(n);
   out.uv.resize(n, 2);
   out.offsets.resize(n, 3);
-  const int k = std::min(options.candidates, nf);
-#pragma omp parallel
-  {
-    std::vector<std::pair<double, int>> best;
-#pragma omp for schedule(dynamic, 256)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Eigen::Vector3d p = vertices.row(i).transpose();
-      grid.nearest_faces(p, k, gap, best);
-      double d_best = std::numeric_limits<double>::infinity(), u_best = 0, v_best = 0;
-      int f_best = 0;
-      const double nearest = std::sqrt(best.front().first);
-      for (const auto& cand : best) {
-        // Its closest point is at least (sample distance - gap) away: no better.
-        if (std::sqrt(cand.first) - gap > nearest) break;
-        const Sample& s = grid.sample(cand.second);
-        double u = s.u, v = s.v;
-        const double d = closest_on_face(surface, s.face, p, options.iterations, u, v);
-        if (d < d_best) {
-          d_best = d;
-          f_best = s.face;
-          u_best = u;
-          v_best = v;
-        }
-      }
-      Eigen::Vector3d P, Du, Dv;
-      surface.evaluate(f_best, u_best, v_best, P, Du, Dv);
-      out.faces[i] = f_best;
-      out.uv.row(i) << u_best, v_best;
-      out.offsets.row(i) = (surface_frame(Du, Dv).transpose() * (p - P)).transpose();
-    }
+#pragma omp parallel for schedule(dynamic, 256)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = vertices.row(i).transpose();
+    int f = 0;
+    double u = 0.5, v = 0.5;
+    closest(p, f, u, v);
+    attach(surface_, f, u, v, p, out.offsets.row(i));
+    out.faces[i] = f;
+    out.uv.row(i) << u, v;
   }
   return out;
+}
+
+CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>& vertices,
+                      const CageBindOptions& options) {
+  return CageLocator(surface, options).bind(vertices);
 }
 
 }  // namespace marionette::osd

@@ -18,7 +18,7 @@ void cage_deform(const CageSurface& surface, const CageBinding& binding, Eigen::
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::Vector3d P, Du, Dv;
     surface.evaluate(binding.faces[i], binding.uv(i, 0), binding.uv(i, 1), P, Du, Dv);
-    out.row(i) = (P + surface_frame(Du, Dv) * binding.offsets.row(i).transpose()).transpose().cast<float>();
+    out.row(i) = (P + offset_frame(Du, Dv) * binding.offsets.row(i).transpose()).transpose().cast<float>();
   }
 }
 

@@ -9,21 +9,16 @@
 
 namespace marionette::osd {
 
-Eigen::Matrix3d surface_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv) {
-  const double tiny = 1e-300;
-  Eigen::Vector3d t = Du.norm() > tiny ? Du.normalized() : Dv.normalized();
-  if (!(t.norm() > 0.5)) t = Eigen::Vector3d::UnitX();  // no tangent at all
-  Eigen::Vector3d n = Du.cross(Dv);
-  if (n.norm() > 1e-14 * Du.norm() * Dv.norm() && n.norm() > tiny) {
-    n.normalize();
-  } else {  // parallel tangents: any normal orthogonal to t
-    n = t.unitOrthogonal();
-  }
-  Eigen::Matrix3d R;
-  R.col(0) = t;
-  R.col(1) = n.cross(t);
-  R.col(2) = n;
-  return R;
+Eigen::Matrix3d offset_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv) {
+  const Eigen::Vector3d c = Du.cross(Dv);
+  const double area = c.norm();
+  Eigen::Matrix3d J;
+  J.col(0) = Du;
+  J.col(1) = Dv;
+  // Below rounding level of the tangents the cross product's direction is noise.
+  const bool flat = !(area > 1e-14 * Du.norm() * Dv.norm()) || area == 0;
+  J.col(2) = flat ? Eigen::Vector3d::Zero() : Eigen::Vector3d(c / std::sqrt(area));
+  return J;
 }
 
 CageSurface::CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Points>& controls)

@@ -36,16 +36,18 @@ TEST(CageBind, SurfacePointsBindWithZeroOffset) {
   for (int k = 0; k < on.rows(); ++k) EXPECT_LT(b.offsets.row(k).norm(), 1e-7) << k;
 }
 
-// Offset coordinates are the closest-point vector in the (t, b, n) frame: its
+// Offsets (a, b, c) rebuild the closest-point vector a Du + b Dv + c N: its
 // length is the distance to the surface, no larger than a dense sampling finds,
-// and the vector is normal to the surface (zero t, b parts) away from face edges.
+// and the vector is normal to the surface (zero a, b) away from face edges.
 TEST(CageBind, OffsetsAreClosestPointDistances) {
   const auto cage = torus(6, 5, 0.1, 3);
   const CageSurface s(cage.family(), cage.points);
   const Points near = points_near(s, 60, 0.3, 10);
   const CageBinding b = cage_bind(s, near);
   for (int k = 0; k < near.rows(); ++k) {
-    const double d = b.offsets.row(k).norm();
+    Eigen::Vector3d P, du, dv;
+    s.evaluate(b.faces[k], b.uv(k, 0), b.uv(k, 1), P, du, dv);
+    const double d = (offset_frame(du, dv) * b.offsets.row(k).transpose()).norm();
     const double brute = sampled_distance(s, near.row(k).transpose(), 24);
     EXPECT_LE(d, brute + 1e-9);
     EXPECT_GT(d, brute - 0.05);  // the sampling's resolution
@@ -53,8 +55,6 @@ TEST(CageBind, OffsetsAreClosestPointDistances) {
     if (interior) {
       EXPECT_LT(b.offsets.row(k).head<2>().norm(), 1e-8 * std::max(1.0, d));
     }
-    Eigen::Vector3d P, du, dv;
-    s.evaluate(b.faces[k], b.uv(k, 0), b.uv(k, 1), P, du, dv);
     EXPECT_NEAR((near.row(k).transpose() - P).norm(), d, 1e-12);
   }
 }
@@ -66,7 +66,7 @@ TEST(CageBind, BadInputThrows) {
   v(1, 0) = NAN;
   EXPECT_THROW(cage_bind(s, v), invalid_input);
   CageBindOptions o;
-  o.candidates = 0;
+  o.grid = 0;
   EXPECT_THROW(cage_bind(s, Points::Zero(1, 3), o), invalid_input);
   EXPECT_EQ(cage_bind(s, Points::Zero(0, 3)).faces.size(), 0);
 }

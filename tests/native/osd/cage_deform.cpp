@@ -50,6 +50,8 @@ TEST(CageDeform, IdentityAndRigidMotion) {
     const Eigen::Matrix3d R = random_rotation(gen);
     const Eigen::Vector3d t(0.5, -2, 1);
     EXPECT_LT(max_error(deform(fam, b, rigid(cage.points, R, t)), rigid(mesh, R, t)), 1e-5);
+    // A uniform scale too: offsets scale with the cage (the normal by sqrt of the area change).
+    EXPECT_LT(max_error(deform(fam, b, rigid(cage.points, 1.7 * R, t)), rigid(mesh, 1.7 * R, t)), 2e-5);
   }
 }
 

@@ -11,7 +11,9 @@ using namespace marionette;
 using namespace marionette::osd;
 using namespace marionette::osd::testing;
 
-TEST(CageSurface, FrameIsARotationAlignedWithTheTangents) {
+// Columns Du, Dv and a normal of length sqrt|Du x Dv|, right-handed; zero
+// normal (never NaN) where the tangents are parallel or vanish.
+TEST(CageSurface, OffsetFrameIsTangentsAndAreaScaledNormal) {
   std::mt19937 gen(2);
   std::normal_distribution<double> g;
   for (int k = 0; k < 200; ++k) {
@@ -19,13 +21,24 @@ TEST(CageSurface, FrameIsARotationAlignedWithTheTangents) {
     if (k % 4 == 1) du.setZero();  // collapsed tangent
     if (k % 4 == 2) dv = 3 * du;   // parallel tangents
     if (k == 3) du.setZero(), dv.setZero();
-    const Eigen::Matrix3d R = surface_frame(du, dv);
-    ASSERT_TRUE(R.allFinite());
-    EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
-    EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
-    if (k % 4 == 0) {
-      EXPECT_LT((R.col(0) - du.normalized()).norm(), 1e-12);
-      EXPECT_LT((R.col(2) - du.cross(dv).normalized()).norm(), 1e-12);
+    const Eigen::Matrix3d J = offset_frame(du, dv);
+    ASSERT_TRUE(J.allFinite());
+    EXPECT_EQ(J.col(0), du);
+    EXPECT_EQ(J.col(1), dv);
+    const double area = du.cross(dv).norm();
+    if (k % 4 == 1 || k % 4 == 2 || k == 3) {
+      EXPECT_LT(J.col(2).norm(), 1e-7);  // degenerate: (numerically) no normal
+      continue;
+    }
+    EXPECT_NEAR(J.col(2).squaredNorm(), area, 1e-12 * (1 + area));
+    EXPECT_NEAR(J.col(2).dot(du), 0.0, 1e-12 * (1 + du.squaredNorm()));
+    EXPECT_NEAR(J.col(2).dot(dv), 0.0, 1e-12 * (1 + dv.squaredNorm()));
+    {
+      EXPECT_NEAR(J.determinant(), std::pow(area, 1.5), 1e-9 * (1 + std::pow(area, 1.5)));
+      // A similarity x -> s R x scales the frame's columns by s (the normal too).
+      const Eigen::Matrix3d R = random_rotation(gen);
+      const double scale = 0.3 + std::abs(g(gen));
+      EXPECT_LT((offset_frame(scale * R * du, scale * R * dv) - scale * R * J).norm(), 1e-12 * (1 + J.norm()));
     }
   }
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Deforming a bound mesh: re-evaluate the surface at each vertex's stored
 // (face, u, v) for the current control points and add back the stored offset in
-// the new frame:  p' = S'(f, u, v) + [t' b' n'] offset.
+// the new frame:  p' = S'(f, u, v) + [Du' Dv' N'] offset (offset_frame()).
 //
 // Per frame the cost is one sparse product (control points -> patch points, in
 // CageSurface::set_controls) and one short basis sum per vertex; the binding

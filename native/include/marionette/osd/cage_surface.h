@@ -46,10 +46,15 @@ class SurfaceFamily {
   virtual void basis(int face, double u, double v, PatchBasis& b, bool second = false) const = 0;
 };
 
-// Orthonormal frame at a surface point, the columns (t, b, n): t = Du / |Du|,
-// n = (Du x Dv) / |Du x Dv|, b = n x t. Where a tangent vanishes it falls back to
-// the other one, so the frame is always a rotation (never NaN).
-Eigen::Matrix3d surface_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv);
+// The basis offsets are stored in, at a surface point: the columns (Du, Dv, N)
+// with N = (Du x Dv) / sqrt|Du x Dv|, a normal whose length is the square root
+// of the area element. A tangential offset a Du + b Dv is carried by the
+// surface's differential, so it is the same vector whichever ptex face (and
+// parametrisation) a point is bound to; the normal part scales with the square
+// root of the local area change, so similarities (rigid motion and uniform
+// scale) of the cage map a bound mesh by the same similarity. Where the
+// tangents are parallel or vanish N is 0 (never NaN).
+Eigen::Matrix3d offset_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv);
 
 // A family plus current control points.
 class CageSurface {
