@@ -2,7 +2,7 @@
 
 Chain space is armature space. Bone i > 0 hangs from its parent's tail by the
 rest transform T(0, -l_{i-1}, 0) M_{i-1}^-1 M_i T(location_i) (M = bone.matrix_local),
-which is how Blender poses a child that inherits rotation and scale. The root's
+which is how Blender poses a child that inherits its parent's rotation. The root's
 frame is its parent's evaluated pose matrix carried to the root's rest head
 (P.matrix P.matrix_local^-1 M_0 T(location_0)): it does not depend on the rotations
 the solver writes, so a solve never invalidates its own signature. Pose scale on
@@ -42,9 +42,9 @@ def chain_bones(obj, tip, chain_length):
         if b.bone.length <= MIN_LENGTH_RATIO * longest:
             raise ChainError("bone %s has zero length (%.3g): IK cannot turn it toward anything"
                              % (b.name, b.bone.length))
-    for b in bones[1:]:
-        if not b.bone.use_inherit_rotation or b.bone.inherit_scale != 'FULL':
-            raise ChainError("bone %s does not inherit its parent's rotation and scale: "
+    for b in bones[1:]:  # (inherit_scale does not matter: pose scale is not modelled)
+        if not b.bone.use_inherit_rotation:
+            raise ChainError("bone %s does not inherit its parent's rotation: "
                              "a chain needs bones that follow each other" % b.name)
     return bones
 
@@ -154,7 +154,7 @@ def rest_transforms(bones):
     rest = np.empty((n, 4, 4))
     rest[0] = np.eye(4)
     lengths = np.array([b.bone.length for b in bones], dtype=np.float64)
-    M = [np.array(b.bone.matrix_local, dtype=np.float64) for b in bones]
+    M = [as_array(b.bone.matrix_local) for b in bones]
     for i in range(1, n):
         up = np.eye(4)
         up[1, 3] = -lengths[i - 1]
@@ -176,9 +176,9 @@ _POSE_FIELDS = [("location", 3, np.float32)] + [
 
 def armature_key(obj):
     """Bytes that change whenever a bone's name, rest, length, pose location or IK setting
-    does: one foreach_get per field. Parents and inherit_scale are not in it (no
-    foreach_get for them): those change the Armature data-block, which the depsgraph
-    handler sees and answers with solve.forget_rest."""
+    does: one foreach_get per field. Parents are not in it (no foreach_get for them):
+    they change only in Edit Mode, which changes the Armature data-block, which the
+    depsgraph handler sees and answers with solve.forget_rest."""
     bones, pose_bones = obj.data.bones, obj.pose.bones
     n = len(bones)
     parts = ["|".join(bones.keys()).encode()]

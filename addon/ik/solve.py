@@ -69,8 +69,8 @@ def _set_status(chain, error=None, iterations=None, problem=""):
 def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     """Solve chain `index` of armature obj if anything changed; returns its _State or None.
     pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
-    change, no write of ours), so its bones need not be read again. posed: {bone name: (4, 4)}
-    pose matrices of chains solved before this one (see rig.root_frame); this one's are added."""
+    change, no write of ours), so its bones need not be read again. posed: the pose matrices
+    of chains solved before this one (see rig.root_frame); this one's are added."""
     posed = {} if posed is None else posed
     chain = obj.marionette_ik.chains[index]
     key = (obj.name, index)

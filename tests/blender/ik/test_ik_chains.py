@@ -137,3 +137,32 @@ def test_chain_hanging_from_another_is_solved_from_its_new_pose(open_fixture, rn
         P = joints(obj)
         assert np.linalg.norm(P[5] - target_position(upper.name)) < 2e-5 * reach(obj)
         assert np.linalg.norm(P[10] - target_position(lower.name)) < 2e-5 * reach(obj)
+
+
+def test_constraints_and_drivers_see_the_solved_pose(open_fixture, rng):
+    # The solve writes real pose data: a Copy Transforms constraint on another object and a
+    # driver reading a chain bone follow it, on frame changes as on target moves.
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain10", "target_chain10")
+    follower = bpy.data.objects.new("follower", None)
+    bpy.context.scene.collection.objects.link(follower)
+    c = follower.constraints.new('COPY_TRANSFORMS')
+    c.target, c.subtarget = obj, "test_chain10_06"
+    driven = bpy.data.objects.new("driven", None)
+    bpy.context.scene.collection.objects.link(driven)
+    fc = driven.driver_add("location", 0)
+    var = fc.driver.variables.new()
+    var.type = 'TRANSFORMS'
+    var.targets[0].id, var.targets[0].bone_target = obj, "test_chain10_09"
+    var.targets[0].transform_type, var.targets[0].transform_space = 'LOC_X', 'WORLD_SPACE'
+    fc.driver.expression = var.name
+    for frame in (3, 9, 15):
+        bpy.context.scene.frame_set(frame)
+        dg = bpy.context.evaluated_depsgraph_get()
+        e = obj.evaluated_get(dg)
+        bone = e.matrix_world @ e.pose.bones["test_chain10_06"].matrix
+        got = follower.evaluated_get(dg).matrix_world
+        assert max(abs(bone[i][j] - got[i][j]) for i in range(4) for j in range(4)) < 1e-5
+        head = e.matrix_world @ e.pose.bones["test_chain10_09"].head
+        assert abs(driven.evaluated_get(dg).location.x - head.x) < 1e-5
+        assert tip_error(obj, "target_chain10") < 2e-5 * reach(obj)  # and that pose is the solved one

@@ -4,14 +4,13 @@ and reload, and a render (blender -b -a, its own depsgraph) solves for the anima
 target of the frame it renders."""
 import os
 import subprocess
-import tempfile
 
 import bpy
 import numpy as np
 import pytest
 
 from conftest import make_active
-from ik_common import add_chain, joints, reach, rotations, settle, target_position, tip_error
+from ik_common import add_chain, joints, reach, rotations, settle, tip_error
 
 
 def _snapshot():
