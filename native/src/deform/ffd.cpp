@@ -12,14 +12,14 @@
 #include <type_traits>
 #include <vector>
 
-#include "marionette/deform/bernstein_basis.h"
+#include "marionette/math/bernstein.h"
 #include "marionette/error.h"
 
 namespace marionette {
 namespace {
 
-using deform::bernstein_basis;
-constexpr int kMaxPoints = deform::bernstein_max_degree + 1;
+using marionette::bernstein_basis;
+constexpr int kMaxPoints = bernstein_max_degree + 1;
 
 // What the per-vertex work needs, in the accumulation precision A.
 template <typename A>

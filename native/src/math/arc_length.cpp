@@ -91,7 +91,7 @@ ArcLengthTable::ArcLengthTable(const Eigen::Ref<const CurveRows<double>>& segmen
 
 double ArcLengthTable::local_speed(int segment, double u) const {
   double basis[bezier_max_degree + 1];
-  bernstein(degree_ - 1, u, basis);
+  bernstein_basis(degree_ - 1, u, basis);
   const Eigen::Index first = static_cast<Eigen::Index>(segment) * degree_;
   double sq = 0.0;
   for (Eigen::Index c = 0; c < derivative_.cols(); ++c) {
@@ -118,8 +118,8 @@ std::vector<double> ArcLengthTable::starting_breaks(int segment) const {
   const Eigen::Index first = static_cast<Eigen::Index>(segment) * degree_;
   auto slope = [&](double u) {  // f'(u) . f''(u)
     double b1[bezier_max_degree + 1], b2[bezier_max_degree + 1], dot = 0.0;
-    bernstein(degree_ - 1, u, b1);
-    bernstein(degree_ - 2, u, b2);
+    bernstein_basis(degree_ - 1, u, b1);
+    bernstein_basis(degree_ - 2, u, b2);
     for (Eigen::Index c = 0; c < d; ++c) {
       double v1 = 0.0, v2 = 0.0;
       for (int j = 0; j < degree_; ++j) v1 += b1[j] * derivative_(first + j, c);

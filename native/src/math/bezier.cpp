@@ -18,7 +18,7 @@ void bezier(const Eigen::Ref<const CurveRows<T>>& points, const Eigen::Ref<const
   const Index stride = values.outerStride();
   parallel_for(u.size(), [&](Index i) {
     T basis[bezier_max_degree + 1];
-    bernstein(n, u[i], basis);
+    bernstein_basis(n, u[i], basis);
     blend(basis, n + 1, points, 0, out + i * stride);
   });
 }

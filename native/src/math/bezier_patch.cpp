@@ -7,6 +7,7 @@
 
 #include "marionette/error.h"
 #include "marionette/math/bernstein.h"
+#include "marionette/math/curve_types.h"
 
 namespace marionette {
 namespace {
@@ -17,9 +18,9 @@ using Row3 = Eigen::Matrix<T, 1, 3>;
 // B_i^n(s) and d/ds B_i^n(s) = n (B_{i-1}^{n-1}(s) - B_i^{n-1}(s)), i = 0..n.
 template <typename T>
 void basis_and_derivative(int n, T s, T* b, T* db) {
-  bernstein<T>(n, s, b);
+  bernstein_basis<T>(n, s, b);
   T lower[bezier_max_degree + 1];
-  bernstein<T>(n - 1, s, lower);
+  bernstein_basis<T>(n - 1, s, lower);
   for (int i = 0; i <= n; ++i) db[i] = T(n) * ((i > 0 ? lower[i - 1] : T(0)) - (i < n ? lower[i] : T(0)));
 }
 

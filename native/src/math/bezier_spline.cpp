@@ -47,7 +47,7 @@ void bezier_spline(const Eigen::Ref<const CurveRows<T>>& segments, int degree,
     const Index s = segment_of(kn, S, t[i]);
     const T t0 = kn ? kn[s] : T(s), h = kn ? kn[s + 1] - kn[s] : T(1);
     T basis[bezier_max_degree + 1];
-    bernstein(m, (t[i] - t0) / h, basis);
+    bernstein_basis(m, (t[i] - t0) / h, basis);
     for (Index j = 0; j < per_d; ++j) basis[j] *= scale[s];
     blend(basis, per_d, H, s * per_d, out + i * stride);
   });

@@ -4,7 +4,7 @@
 // basis from the de Casteljau triangle, evaluated term by term, with the
 // outside modes re-derived from their documentation. Both instruction-set paths
 // (AVX2 and baseline, via MARIONETTE_NO_AVX2) are checked.
-#include "bernstein_reference.h"
+#include "../math/bernstein_reference.h"
 #include "marionette/deform/ffd.h"
 
 #include <gtest/gtest.h>
