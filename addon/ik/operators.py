@@ -165,6 +165,10 @@ class MARIONETTE_OT_ik_bake(bpy.types.Operator):
     frame_start: IntProperty(name="Start Frame", default=1)
     frame_end: IntProperty(name="End Frame", default=250)
     step: IntProperty(name="Frame Step", default=1, min=1)
+    method: EnumProperty(name="Method", default='LIVE', items=[
+        ('LIVE', "Live", "Key exactly what the live solve shows on each frame"),
+        ('TRAJECTORY', "Trajectory", "Follow the targets frame to frame in small steps, each frame from the last "
+                                     "(smooth, no flips; may differ from the live pose)")])
     disable_chains: BoolProperty(name="Disable Chains", default=True,
                                  description="Turn the baked chains off afterwards, so that the keys play")
 
@@ -192,24 +196,18 @@ class MARIONETTE_OT_ik_bake(bpy.types.Operator):
         except rig.ChainError as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
-        frames = range(self.frame_start, self.frame_end + 1, self.step)
-        keyed, worst, frame0 = 0, 0.0, scene.frame_current
-        progress = _Progress(context, len(frames))
+        frames = list(range(self.frame_start, self.frame_end + 1, self.step))
+        frame0 = scene.frame_current
+        progress = _Progress(context, len(frames) * (2 if self.method == 'TRAJECTORY' else 1))
         try:
-            for done, frame in enumerate(frames):
-                scene.frame_set(frame)  # frame_change_post solves; this makes sure of it
-                for i in chains:
-                    state = solve.update_chain(obj, i)
-                    if state is None:
-                        raise rig.ChainError(obj.marionette_ik.chains[i].problem)
-                    worst = max(worst, state.result.error)
-                    for name in state.bones:
-                        pb = obj.pose.bones[name]
-                        pb.keyframe_insert(pose.rotation_property(pb), frame=frame, group=name)
-                        keyed += 1
-                progress.update(done + 1)
+            states = self._solve_frames(obj, scene, chains, frames, progress)
+            if self.method == 'TRAJECTORY':
+                keyed, worst = self._bake_trajectories(obj, scene, chains, frames, states, progress)
+            else:  # keyed while solving
+                keyed = sum(n for row in states for n, _ in row)
+                worst = max(error for row in states for _, error in row)
         except rig.ChainError as ex:
-            self.report({'ERROR'}, "Bake stopped at frame %d: %s" % (frame, ex))
+            self.report({'ERROR'}, "Bake stopped: %s" % ex)
             return {'CANCELLED'}
         finally:
             progress.end()
@@ -217,11 +215,51 @@ class MARIONETTE_OT_ik_bake(bpy.types.Operator):
         if self.disable_chains:
             for i in chains:
                 obj.marionette_ik.chains[i].enabled = False
-        message = "Baked %d IK chain%s over frames %d-%d (%d keys): worst end-effector error %.3g" % (
-            len(chains), "" if len(chains) == 1 else "s", frames[0], frames[-1], keyed, worst)
+        message = "Baked %d IK chain%s over frames %d-%d (%d keys, %s): worst end-effector error %.3g" % (
+            len(chains), "" if len(chains) == 1 else "s", frames[0], frames[-1], keyed, self.method.lower(), worst)
         print("Marionette:", message)
         self.report({'INFO'}, message)
         return {'FINISHED'}
+
+    def _solve_frames(self, obj, scene, chains, frames, progress):
+        """Each frame's live solve, keyed at once for LIVE: per frame, per chain, (bones keyed,
+        error) for LIVE, (root frame, target, pole) for TRAJECTORY."""
+        out = []
+        for done, frame in enumerate(frames):
+            scene.frame_set(frame)  # frame_change_post solves; update() makes sure of it
+            solve.update(obj)
+            row = []
+            for i in chains:
+                state = solve.state(obj, i)
+                if state is None:
+                    raise rig.ChainError("frame %d: %s" % (frame, obj.marionette_ik.chains[i].problem))
+                if self.method == 'LIVE':
+                    _key(obj, state.bones, frame)
+                    row.append((len(state.bones), state.result.error))
+                else:
+                    row.append((state.root, *state.signature[2:]))
+            out.append(row)
+            progress.update(done + 1)
+        return out
+
+    def _bake_trajectories(self, obj, scene, chains, frames, samples, progress):
+        solved = [solve.trajectory(obj, i, [row[k] for row in samples]) for k, i in enumerate(chains)]
+        keyed = 0
+        for done, frame in enumerate(frames):
+            scene.frame_set(frame)
+            for (angles, _), i in zip(solved, chains):
+                solve.write_angles(obj, i, angles[done])
+                bones = solve.state(obj, i).bones
+                _key(obj, bones, frame)
+                keyed += len(bones)
+            progress.update(len(frames) + done + 1)
+        return keyed, max(float(errors.max()) for _, errors in solved)
+
+
+def _key(obj, bone_names, frame):
+    for name in bone_names:
+        pb = obj.pose.bones[name]
+        pb.keyframe_insert(pose.rotation_property(pb), frame=frame, group=name)
 
 
 classes = (MARIONETTE_OT_ik_add, MARIONETTE_OT_ik_remove, MARIONETTE_OT_ik_bake)

@@ -7,12 +7,14 @@ is unchanged and the bones still hold what was written, nothing happens (no
 solve and no write, so our own writes do not trigger another round).
 """
 import numpy as np
+from mathutils import Euler, Matrix, Vector
 
 from .. import native
 from ..stack.evaluation_context import evaluated
 from . import pose, rig
 
 JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
+TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
 
 
 class _State:
@@ -126,6 +128,40 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
+
+
+def state(obj, index):
+    """The last solve of chain `index` of obj (None when it is disabled or has a problem)."""
+    return _states.get((obj.name, index))
+
+
+def trajectory(obj, index, samples, max_step=0.05):
+    """Solve chain `index` along per-frame samples [(root frame key, target, pole)] (from
+    state(...) after each frame's update) with native.follow_trajectory: each frame from
+    the last in sub-steps of at most max_step of the reach, so the motion has no flips.
+    Frames are brought into the first frame's root frame (the chain's pose relative to its
+    root is what the angles say). Returns (K, N, 3) angles and (K,) errors."""
+    chain = obj.marionette_ik.chains[index]
+    st = _states[(obj.name, index)]
+    first = Matrix(samples[0][0])
+    targets, poles = [], []
+    for root, target, pole in samples:
+        to_first = first @ Matrix(root).inverted()
+        targets.append((to_first @ Vector(target))[:])
+        if pole is not None:
+            poles.append((to_first @ Vector(pole))[:])
+    out = native.follow_trajectory(rig.model(first, st.rest, st.lengths, st.settings), np.array(targets),
+                                   solver=TRAJECTORY_SOLVERS[chain.solver], max_step=max_step,
+                                   iterations=chain.iterations, tolerance=chain.tolerance,
+                                   rest_pull=chain.rest_pull, poles=np.array(poles) if poles else None,
+                                   bend_axis=chain.bend_axis, pole_angle=chain.pole_angle)
+    return out["angles"], out["error"]
+
+
+def write_angles(obj, index, angles):
+    """Pose chain `index` of obj at (N, 3) joint angles (a baked trajectory frame)."""
+    quaternions = [Euler(a, 'YZX').to_quaternion() for a in angles]
+    pose.write(obj, _states[(obj.name, index)].indices, angles, quaternions)
 
 
 def update(obj, force=False, pose_unchanged=False):

@@ -180,3 +180,22 @@ def test_panel_and_operators_are_registered():
     for op in ("ik_add", "ik_remove", "ik_bake"):
         assert getattr(bpy.ops.marionette, op).get_rna_type().bl_rna.identifier
     assert 'UNDO' in bpy.types.MARIONETTE_OT_ik_bake.bl_options
+
+
+def test_bake_trajectory_reaches_targets_smoothly(open_fixture):
+    # native.follow_trajectory frame to frame: every frame on target, no flips between frames.
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain10", "target_chain10", solver='SDLS')
+    assert bpy.ops.marionette.ik_bake(frame_start=1, frame_end=20, method='TRAJECTORY') == {'FINISHED'}
+    assert not chain.enabled
+    assert bpy.ops.marionette.ik_remove() == {'FINISHED'}
+    scene = bpy.context.scene
+    previous = None
+    for frame in range(1, 21):
+        scene.frame_set(frame)
+        assert tip_error(obj, "target_chain10") < 2e-5 * reach(obj), frame
+        q = [pb.matrix_basis.to_quaternion() for pb in obj.pose.bones]
+        if previous is not None:  # the target moves 0.38 per frame on a 5-long chain; measured 0.064
+            # (SDLS solved live, each frame from rest, turns joints by up to 0.6 between frames)
+            assert max(a.rotation_difference(b).angle for a, b in zip(q, previous)) < 0.15, frame
+        previous = q
