@@ -59,7 +59,9 @@ class MARIONETTE_PT_ik(bpy.types.Panel):
                 if chain.solver != 'CCD':
                     box.prop(chain, "rest_pull", slider=True)
             box.label(text="Error %.3g after %d iterations" % (chain.error, chain.iterations_used))
-        layout.operator("marionette.ik_bake", icon='KEYTYPE_KEYFRAME_VEC')
+        row = layout.row(align=True)
+        row.operator("marionette.ik_bake", icon='KEYTYPE_KEYFRAME_VEC').method = 'LIVE'
+        row.operator("marionette.ik_bake", text="Bake Trajectory", icon='IPO_EASE_IN_OUT').method = 'TRAJECTORY'
 
 
 classes = (MARIONETTE_UL_ik_chains, MARIONETTE_PT_ik)

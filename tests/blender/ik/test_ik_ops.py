@@ -4,6 +4,7 @@ and reload, and a render (blender -b -a, its own depsgraph) solves for the anima
 target of the frame it renders."""
 import os
 import subprocess
+import types
 
 import bpy
 import numpy as np
@@ -199,3 +200,49 @@ def test_bake_trajectory_reaches_targets_smoothly(open_fixture):
             # (SDLS solved live, each frame from rest, turns joints by up to 0.6 between frames)
             assert max(a.rotation_difference(b).angle for a, b in zip(q, previous)) < 0.15, frame
         previous = q
+
+
+class _Layout:
+    """Stands in for a UILayout (there is none in background mode): every prop, prop_search
+    and operator call must name something that exists."""
+
+    def __init__(self, seen):
+        self.seen = seen
+
+    def __getattr__(self, name):  # row, column, box, label, separator, template_list...
+        return lambda *args, **kw: self
+
+    def prop(self, data, name, **kw):
+        assert name in data.bl_rna.properties, name
+        self.seen.append(name)
+
+    def prop_search(self, data, name, search_data, search_name, **kw):
+        assert name in data.bl_rna.properties and search_name in search_data.bl_rna.properties
+        self.seen.append(name)
+
+    def operator(self, idname, **kw):
+        module, op = idname.split(".")
+        assert hasattr(getattr(bpy.ops, module), op), idname
+        self.seen.append(idname)
+        return _Anything()  # the operator's properties, set by the panel
+
+
+class _Anything:
+    def __setattr__(self, name, value):
+        pass
+
+
+@pytest.mark.parametrize("solver", ['LIMB', 'DLS'])
+def test_panel_draws_every_setting(open_fixture, solver):
+    open_fixture("ik")
+    kw = dict(solver='LIMB', pole="pole_limb", chain_length=2) if solver == 'LIMB' else {}
+    obj, chain = add_chain("test_limb", "target_limb", **kw)
+    seen = []
+    panel = types.SimpleNamespace(layout=_Layout(seen))
+    context = types.SimpleNamespace(active_object=obj)
+    assert bpy.types.MARIONETTE_PT_ik.poll(context)
+    bpy.types.MARIONETTE_PT_ik.draw(panel, context)
+    bpy.types.MARIONETTE_UL_ik_chains.draw_item(None, context, _Layout(seen), obj.marionette_ik, chain, 0,
+                                                 None, "active_index", 0)
+    assert {"tip", "target", "solver", "marionette.ik_add", "marionette.ik_bake", "enabled"} <= set(seen)
+    assert ("pole" in seen) == (solver == 'LIMB') and ("iterations" in seen) == (solver != 'LIMB')
