@@ -15,6 +15,7 @@ void bind_ffd(py::module_& m);
 void bind_cage(py::module_& m);
 void bind_skinning(py::module_& m);
 void bind_ik(py::module_& m);
+void bind_blendshape(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
   m.doc() = "Marionette's native kernels: animation math, deformers and IK solvers.";
@@ -31,4 +32,5 @@ PYBIND11_MODULE(native, m) {
   bind_cage(m);
   bind_skinning(m);
   bind_ik(m);
+  bind_blendshape(m);
 }
