@@ -49,6 +49,12 @@ def _targets(n, count, seed=5):
     return [random_tip(rng, arm, min(0.6, 3.0 / n)) for _ in range(count)]
 
 
+def _far_targets(count, distance, seed=9):
+    """Points `distance` from the root (at the origin), beyond the chain's reach."""
+    rng = np.random.default_rng(seed)
+    return [Vector(rng.normal(size=3)).normalized() * distance for _ in range(count)]
+
+
 def _tip(arm):
     e = arm.evaluated_get(bpy.context.evaluated_depsgraph_get())
     return e.matrix_world @ e.pose.bones[-1].tail
@@ -99,7 +105,7 @@ def marionette(n, targets, repeat):
     k = [0]
 
     def native_solve():
-        solve.solve_native(state.model, chain, local[k[0] % len(local)], None)
+        solve.solve_native(state, chain, local[k[0] % len(local)], None)
         k[0] += 1
 
     native_ms = median_ms(native_solve, repeat=max(repeat, 25), warmup=3)
@@ -113,7 +119,18 @@ def blender_ik(n, targets, repeat):
     ik = arm.pose.bones[-1].constraints.new('IK')
     ik.target, ik.chain_count = target, n
     arm.pose.ik_solver = 'LEGACY'
-    return _measure(arm, target, targets, repeat)
+    measured = _measure(arm, target, targets, repeat)
+    # Blender's cost without the solve: the same evaluation with the constraint muted.
+    target.animation_data_clear()
+    ik.mute = True
+    step = [0]
+
+    def move():
+        target.location = targets[step[0] % len(targets)]
+        step[0] += 1
+        bpy.context.view_layer.update()
+
+    return measured, median_ms(move, repeat=repeat, warmup=2)
 
 
 def _err(e):
@@ -126,11 +143,21 @@ def run(ctx):
         repeat = 3 if ctx.quick else (7 if n >= 100 else 15)
         targets = _targets(n, repeat + 2)
         ours, native_ms, solver = marionette(n, targets, repeat)
-        theirs = blender_ik(n, targets, repeat)
+        theirs, muted_ms = blender_ik(n, targets, repeat)
         name = solver.lower()
         for (case, (o_ms, o_err), (b_ms, b_err)) in zip(("move target -> pose evaluated", "frame_set, keyed target"),
                                                         ours, theirs):
             ctx.record("ik %s %s" % (name, case), n, o_ms, "blender standard ik constraint", b_ms,
-                       ours_error=_err(o_err), blender_error=_err(b_err), native_solve_ms=round(native_ms, 4))
-        ctx.record("ik %s native solve" % name, n, native_ms, "blender standard ik constraint (end to end)",
-                   theirs[0][0], ours_error=_err(ours[0][1]))
+                       ours_error=_err(o_err), blender_error=_err(b_err), native_solve_ms=round(native_ms, 4),
+                       blender_muted_ms=round(muted_ms, 4))
+        # The native solve against the solve's share of Blender's update (constraint on minus muted).
+        ctx.record("ik %s native solve" % name, n, native_ms, "blender ik share (update minus muted update)",
+                   max(theirs[0][0] - muted_ms, 1e-4), ours_error=_err(ours[0][1]), blender_error=_err(theirs[0][1]))
+        if n > 2:
+            # Out of reach (1.6 times the chain's length away): the best error is that distance
+            # minus the reach; the *_excess fields are what each side ends beyond it.
+            far = _far_targets(repeat + 2, 1.6 * LENGTH)
+            (o_ms, o_err), _ = marionette(n, far, repeat)[0]
+            ((b_ms, b_err), _), _ = blender_ik(n, far, repeat)
+            ctx.record("ik %s target out of reach" % name, n, o_ms, "blender standard ik constraint", b_ms,
+                       ours_excess=_err(o_err - 0.6 * LENGTH), blender_excess=_err(b_err - 0.6 * LENGTH))

@@ -20,7 +20,7 @@ TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
 class _State:
     """What was last solved and written for one chain."""
     __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
-                 "result", "stored", "frames")
+                 "result", "stored", "frames", "connected", "hang", "root_rigid")
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -42,15 +42,34 @@ def forget_rest(obj):
             state.rest_key = None
 
 
-def solve_native(model, chain, target, pole):
-    """The IKResult of one solve with the chain's settings; target, pole: (3,) or None."""
-    if chain.solver == 'CCD':
-        return native.solve_ccd(model, target, iterations=chain.iterations, tolerance=chain.tolerance)
+class _Straight:
+    """An IKResult for a free, connected chain straightened toward a target out of reach."""
+
+    def __init__(self, model, angles, target):
+        self.angles = angles
+        self.rotations = np.array([Euler(a, 'YZX').to_quaternion()[:] for a in angles])
+        self.error = float(np.linalg.norm(model.forward(angles)[-1] - target))
+        self.iterations, self.converged = 0, False
+
+
+def solve_native(state, chain, target, pole):
+    """The IKResult of one solve of `state`'s model with the chain's settings; target, pole:
+    (3,) or None. Iterative solvers start from the rest pose, or, for a target out of
+    reach, from the chain straightened toward it (rig.straightened), which is the answer
+    itself when the bones are connected and have no locks or limits."""
+    model = state.model
     if chain.solver == 'LIMB':
         return native.solve_limb(model, target, pole, pole_angle=chain.pole_angle, bend_axis=chain.bend_axis,
                                  tolerance=chain.tolerance)
-    return native.solve_jacobian(model, target, method=JACOBIAN_METHODS[chain.solver], iterations=chain.iterations,
-                                 tolerance=chain.tolerance, rest_pull=chain.rest_pull)
+    start = None
+    if np.linalg.norm(target - state.root_rigid.translation) >= model.reach:
+        start = rig.straightened(state.root_rigid, state.hang, state.settings["lock_ik_%s"], target)
+        if state.connected and not (state.settings["lock_ik_%s"].any() or state.settings["use_ik_limit_%s"].any()):
+            return _Straight(model, start, target)  # already the best pose there is
+    if chain.solver == 'CCD':
+        return native.solve_ccd(model, target, start, iterations=chain.iterations, tolerance=chain.tolerance)
+    return native.solve_jacobian(model, target, start, method=JACOBIAN_METHODS[chain.solver],
+                                 iterations=chain.iterations, tolerance=chain.tolerance, rest_pull=chain.rest_pull)
 
 
 def _settings_key(chain):
@@ -99,6 +118,8 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         state.rest_key, state.bones, state.root = rest_key, [b.name for b in bones], None
         state.indices = [obj.pose.bones.find(b.name) for b in bones]
         state.rest, state.lengths = rig.rest_transforms(bones)
+        state.connected = bool(np.abs(state.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * state.lengths.sum())
+        state.hang = rig.hangs(state.rest, state.lengths)
         state.settings = rig.ik_settings(bones)
         state.signature = None
     arm = evaluated(obj)
@@ -115,9 +136,10 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         return state
     if state.root != root_key:
         state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root_key
+        state.root_rigid = Matrix(rig.rigid(root).tolist())
     state.signature = signature
     try:
-        state.result = solve_native(state.model, chain, np.array(target), None if pole is None else np.array(pole))
+        state.result = solve_native(state, chain, np.array(target), None if pole is None else np.array(pole))
     except ValueError as ex:  # native.InvalidInput: NaN targets and the like
         _states.pop(key, None)
         _set_status(chain, problem="IK solve failed: %s" % ex)

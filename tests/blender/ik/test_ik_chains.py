@@ -166,3 +166,28 @@ def test_constraints_and_drivers_see_the_solved_pose(open_fixture, rng):
         head = e.matrix_world @ e.pose.bones["test_chain10_09"].head
         assert abs(driven.evaluated_get(dg).location.x - head.x) < 1e-5
         assert tip_error(obj, "target_chain10") < 2e-5 * reach(obj)  # and that pose is the solved one
+
+
+@pytest.mark.parametrize("name", ["chain10", "chain30"])
+@pytest.mark.parametrize("solver", ['DLS', 'CCD'])
+def test_out_of_reach_straightens_toward_target(open_fixture, rng, name, solver):
+    # The best pose is the chain straight at the target: the error is distance - reach
+    # (connected bones), at least as good as Blender's IK constraint gets.
+    open_fixture("ik")
+    obj, chain = add_chain("test_" + name, "target_" + name, solver=solver)
+    theirs = bpy.data.objects["blender_" + name]
+    bpy.data.objects["target_" + name].animation_data_clear()
+    root = Vector(joints(obj)[0])
+    for _ in range(4):
+        d = reach(obj) * rng.uniform(1.05, 2.0)
+        p = root + Vector(rng.normal(size=3)).normalized() * d
+        bpy.data.objects["target_" + name].location = p
+        settle()
+        P = joints(obj)
+        excess = tip_error(obj, "target_" + name) - (d - reach(obj))
+        assert -1e-5 < excess < 1e-5 * reach(obj), excess
+        assert excess <= tip_error(theirs, "target_" + name) - (d - reach(obj)) + 1e-5
+        # Every joint on the root-target line.
+        u = (p - root).normalized()
+        off = [((Vector(q) - root) - u * u.dot(Vector(q) - root)).length for q in P]
+        assert max(off) < 1e-4 * reach(obj)
