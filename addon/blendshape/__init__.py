@@ -1,0 +1,1 @@
+"""Blendshapes: native shape-key mixing, weight solving, PCA bases and lip sync."""

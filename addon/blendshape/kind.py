@@ -1,0 +1,133 @@
+"""The BLENDSHAPE deformer kind: the user's shape keys mixed natively,
+v* = v_base + sum_i w_i (v_i - v_rel(i)), from sparse deltas cached per mesh,
+with the weights read from the shape keys' (animated) values.
+
+Who mixes. Blender mixes shape keys before any modifier, and the stack's input
+(stack/inputs.py) follows it, so mixing them again here would apply them twice.
+A Blendshape deformer therefore takes the mix over: it needs the object's
+shape-key pin (show_only_shape_key) on, which makes Blender show one key
+(a copy, not a mix) and the stack's input that key; the deformer then adds
+every key's weighted delta to its input, minus the pinned key's own offset
+from the basis, so the result is the full mix whichever key is active (the pin
+is a bypass while the deformer is on, not a solo view). marionette.blendshape_add
+sets the pin (and remembers the old state); with the pin off the deformer
+reports that Blender is mixing and is skipped, so keys are never doubled.
+Values stay animatable: Blender still animates them, it just doesn't mix.
+Vertex groups on keys are baked into the deltas; keys are re-read when the
+mesh's rest shape changes or Edit Mode is left.
+"""
+import numpy as np
+
+from .. import native
+from ..stack.evaluation_context import evaluated
+from ..stack.inputs import key_positions
+from ..stack.kinds import DeformerKind
+from .settings import MarionetteBlendshapeSettings
+
+_cache = {}  # object name -> (structure, SparseDeltas, reference name)
+
+
+def blocks_to_mix(key):
+    """The key blocks a mix sums over (every block but the reference)."""
+    return [b for b in key.key_blocks if b != key.reference_key]
+
+
+def structure(obj, threshold):
+    key = obj.data.shape_keys
+    groups = obj.vertex_groups
+    return (len(obj.data.vertices), key.reference_key.name, float(threshold),
+            tuple((b.name, b.relative_key.name, b.vertex_group if b.vertex_group in groups else "")
+                  for b in key.key_blocks))
+
+
+def key_deltas(obj, threshold):
+    """SparseDeltas of every non-reference key against its relative key
+    (vertex-group weights baked in), cached per object."""
+    from ..stack import evaluate
+    key = obj.data.shape_keys
+    shape = structure(obj, threshold)
+    cached = _cache.get(obj.name)
+    if cached is not None and cached[0] == shape:
+        return cached[1]
+    inputs = evaluate.inputs_of(obj)
+    known = inputs.keys or {}
+    positions = {}
+
+    def co(block):
+        if block.name not in positions:
+            positions[block.name] = known.get(block.name)
+            if positions[block.name] is None:
+                positions[block.name] = key_positions(block)
+        return positions[block.name]
+
+    deltas = native.SparseDeltas(len(obj.data.vertices))
+    for b in blocks_to_mix(key):
+        weights = None
+        if b.vertex_group in obj.vertex_groups:  # Blender ignores a missing group
+            weights = inputs.weights_of(obj, b.vertex_group, False)
+        deltas.add(co(b.relative_key), co(b), threshold=threshold, weights=weights)
+    _cache[obj.name] = (shape, deltas, key.reference_key.name)
+    return deltas
+
+
+def key_weights(obj):
+    """float32 weights of the mixed keys: their evaluated values, 0 when muted."""
+    key = evaluated(obj.data.shape_keys)
+    return np.array([0.0 if b.mute else b.value for b in blocks_to_mix(key)], dtype=np.float32)
+
+
+def pinned_to_reference(obj):
+    key = obj.data.shape_keys
+    return obj.active_shape_key is None or obj.active_shape_key == key.reference_key or obj.active_shape_key.mute
+
+
+class BlendshapeKind(DeformerKind):
+    id = 'BLENDSHAPE'
+    label = "Blendshapes"
+    icon = 'SHAPEKEY_DATA'
+    add_operator = "marionette.blendshape_add"
+    control_types = ()
+    settings_attr = "blendshape"
+    Settings = MarionetteBlendshapeSettings
+
+    def check(self, obj, deformer):
+        key = obj.data.shape_keys
+        if key is None or len(key.key_blocks) < 2:
+            return "%s: %s has no shape keys to mix" % (deformer.name, obj.name)
+        if not key.use_relative:
+            return "%s: absolute shape keys are not supported" % deformer.name
+        if not obj.show_only_shape_key:
+            return ("%s: Blender is mixing the shape keys itself (the shape-key pin is off); turn the pin on "
+                    "(or add the deformer with marionette.blendshape_add) so Marionette mixes them" % deformer.name)
+        return None
+
+    def signature(self, obj, deformer):
+        return (structure(obj, self.settings(deformer).threshold), key_weights(obj).tobytes(),
+                obj.active_shape_key_index)
+
+    def deform(self, obj, deformer, positions, out):
+        deltas = key_deltas(obj, self.settings(deformer).threshold)
+        base = positions
+        if not pinned_to_reference(obj):
+            # Blender (and the stack's input) show the pinned key: take its offset off.
+            from ..stack import evaluate
+            keys = evaluate.inputs_of(obj).keys or {}
+            active, reference = obj.active_shape_key, obj.data.shape_keys.reference_key
+            get = lambda b: keys[b.name] if b.name in keys else key_positions(b)
+            base = positions - (get(active) - get(reference))
+        native.blendshape_mix(base, deltas, key_weights(obj), out=out)
+
+    def draw(self, layout, deformer):
+        layout.prop(self.settings(deformer), "threshold")
+        cached = _cache.get(deformer.id_data.name)
+        if cached is not None:
+            layout.label(text="%d keys, %.1f%% of vertices stored" % (cached[1].count, 100 * cached[1].density))
+
+    def forget(self, obj):
+        if obj is None:
+            _cache.clear()
+        else:
+            _cache.pop(obj.name, None)
+
+
+KIND = BlendshapeKind()
