@@ -28,14 +28,11 @@ def update(scene, depsgraph=None, force=False, updates=None):
         return
     _busy = True
     try:
-        armatures, objects = set(), None
+        objects = None
         if updates is not None:  # depsgraph_update_post: what was updated is known
             objects = {u.id.original.name for u in updates if isinstance(u.id, bpy.types.Object)}
-            armatures = {u.id.original.name for u in updates if isinstance(u.id, bpy.types.Armature)}
         with evaluation_context.using(depsgraph):
             for obj in _armatures(scene):
-                if obj.data.name in armatures:  # Bone settings or Edit Mode: parents may differ
-                    solve.forget_rest(obj)
                 solve.update(obj, force, pose_unchanged=objects is not None and obj.name not in objects)
     finally:
         _busy = False

@@ -16,39 +16,42 @@ SOLVERS = [
     ('LIMB', "Limb (2 bones)", "Analytic two-bone IK (law of cosines), exact in one step; the pole sets the plane"),
 ]
 
-# No update callbacks: every setting is part of the chain's signature (solve.py),
-# and changing one tags the armature, so the next depsgraph update re-solves.
+
+def _changed(self, context):
+    # Every setting is part of the chain's signature (solve.py); tagging the armature
+    # brings the depsgraph update that re-solves (setting a property alone does not).
+    self.id_data.update_tag(refresh={'DATA'})
 
 
 class MarionetteIKChain(bpy.types.PropertyGroup):
     name: StringProperty(name="Name", default="IK")
-    tip: StringProperty(name="Tip Bone",
+    tip: StringProperty(update=_changed, name="Tip Bone",
                         description="The last bone of the chain; its tail reaches for the target")
-    chain_length: IntProperty(name="Chain Length", default=0, min=0,
+    chain_length: IntProperty(update=_changed, name="Chain Length", default=0, min=0,
                               description="Bones in the chain, counting the tip and its parents; 0: up to the root")
-    target: PointerProperty(name="Target", type=bpy.types.Object,
+    target: PointerProperty(update=_changed, name="Target", type=bpy.types.Object,
                             description="Object (or armature, with a target bone) the tip reaches for")
-    target_bone: StringProperty(name="Target Bone",
+    target_bone: StringProperty(update=_changed, name="Target Bone",
                                 description="With an armature target: the bone whose head is the target")
-    pole: PointerProperty(name="Pole", type=bpy.types.Object,
+    pole: PointerProperty(update=_changed, name="Pole", type=bpy.types.Object,
                           description="Limb solver: the middle joint bends toward this object")
-    pole_bone: StringProperty(name="Pole Bone",
+    pole_bone: StringProperty(update=_changed, name="Pole Bone",
                               description="With an armature pole: the bone whose head is the pole")
-    pole_angle: FloatProperty(name="Pole Angle", default=0.0, subtype='ANGLE',
+    pole_angle: FloatProperty(update=_changed, name="Pole Angle", default=0.0, subtype='ANGLE',
                               description="Limb solver: turn of the bend plane about the root-target line")
-    bend_axis: EnumProperty(name="Bend Axis", default='X',
+    bend_axis: EnumProperty(update=_changed, name="Bend Axis", default='X',
                             items=[('X', "X", "The middle joint bends about its X axis (Blender's knees)"),
                                    ('Z', "Z", "The middle joint bends about its Z axis")],
                             description="Limb solver: the lower bone's hinge axis")
-    solver: EnumProperty(name="Solver", items=SOLVERS, default='DLS')
-    iterations: IntProperty(name="Iterations", default=100, min=1, soft_max=1000,
+    solver: EnumProperty(update=_changed, name="Solver", items=SOLVERS, default='DLS')
+    iterations: IntProperty(update=_changed, name="Iterations", default=100, min=1, soft_max=1000,
                             description="Most iterations of one solve (CCD: sweeps)")
-    tolerance: FloatProperty(name="Tolerance", default=1e-5, min=0.0, soft_max=0.01, precision=6,
+    tolerance: FloatProperty(update=_changed, name="Tolerance", default=1e-5, min=0.0, soft_max=0.01, precision=6,
                              description="Stop once the tip is this close to the target")
-    rest_pull: FloatProperty(name="Rest Pull", default=0.0, min=0.0, max=1.0,
+    rest_pull: FloatProperty(update=_changed, name="Rest Pull", default=0.0, min=0.0, max=1.0,
                              description="Jacobian solvers: null-space pull toward the rest pose, "
                                          "without moving the tip")
-    enabled: BoolProperty(name="Enabled", default=True,
+    enabled: BoolProperty(update=_changed, name="Enabled", default=True,
                           description="Solve this chain live (viewport, frame changes and renders)")
     # Status, set by the solver.
     error: FloatProperty(name="Error", default=0.0, precision=6,

@@ -51,6 +51,17 @@ def chain_bones(obj, tip, chain_length):
     return bones
 
 
+def same_chain(obj, names, chain_length):
+    """Whether the bones `names` (root first) are still a chain: each the parent of the next
+    (and with chain_length 0, the root still without a parent)."""
+    pb = obj.pose.bones.get(names[-1])
+    for name in reversed(names):
+        if pb is None or pb.name != name:
+            return False
+        pb = pb.parent
+    return chain_length != 0 or pb is None
+
+
 def _moves_with(obj, bone_names, pose_bone):
     """Whether pose_bone of obj is one of bone_names or hangs below one."""
     while pose_bone is not None:
@@ -179,8 +190,7 @@ _POSE_FIELDS = [("location", 3, np.float32)] + [
 def armature_key(obj):
     """Bytes that change whenever a bone's name, rest, length, pose location or IK setting
     does: one foreach_get per field. Parents are not in it (no foreach_get for them):
-    they change only in Edit Mode, which changes the Armature data-block, which the
-    depsgraph handler sees and answers with solve.forget_rest."""
+    same_chain checks those of a chain's bones."""
     bones, pose_bones = obj.data.bones, obj.pose.bones
     n = len(bones)
     parts = ["|".join(bones.keys()).encode()]

@@ -36,7 +36,7 @@ def forget(obj=None):
 
 
 def forget_rest(obj):
-    """obj's bones may have changed (parents, inheritance): re-read them on the next update."""
+    """obj's bones may have changed (Edit Mode): re-read them on the next update."""
     for key, state in _states.items():
         if key[0] == obj.name:
             state.rest_key = None
@@ -103,6 +103,8 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         rest_key = state.rest_key
     else:
         rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
+        if state is not None and not rig.same_chain(obj, state.bones, chain.chain_length):
+            state.rest_key = None  # reparented in Edit Mode
     try:
         if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
             bones = None

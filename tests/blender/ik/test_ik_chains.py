@@ -191,3 +191,31 @@ def test_out_of_reach_straightens_toward_target(open_fixture, rng, name, solver)
         u = (p - root).normalized()
         off = [((Vector(q) - root) - u * u.dot(Vector(q) - root)).length for q in P]
         assert max(off) < 1e-4 * reach(obj)
+
+
+def test_solves_only_when_something_changed(open_fixture, monkeypatch):
+    from marionette.ik import solve
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain10", "target_chain10")
+    calls = []
+    real = solve.solve_native
+    monkeypatch.setattr(solve, "solve_native", lambda *a: calls.append(1) or real(*a))
+    solved = joints(obj)
+    bpy.data.objects["test_limb"].location.x += 1.0  # an unrelated object
+    settle()
+    assert calls == []
+    bpy.context.scene.frame_set(bpy.context.scene.frame_current)  # same frame, same target
+    assert calls == []
+    # A chain bone turned by hand (or keyed over) gets the solved pose back, without a solve.
+    obj.pose.bones[3].rotation_mode = 'XYZ'
+    obj.pose.bones[3].rotation_euler.x += 0.5
+    settle()
+    assert calls == [] and np.abs(joints(obj) - solved).max() < 1e-5
+    # A new setting, target or parent pose solves again, once.
+    chain.iterations = 50
+    settle()
+    assert len(calls) == 1
+    bpy.data.objects["target_chain10"].animation_data_clear()
+    bpy.data.objects["target_chain10"].location.z -= 0.3
+    settle()
+    assert len(calls) == 2
