@@ -134,6 +134,9 @@ CatmullClarkFamily::CatmullClarkFamily(int num_vertices, const std::vector<int>&
   Far::PatchTableFactory::Options po(options.isolation);
   po.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
   po.SetPatchPrecision<double>();
+  // Infinitely sharp creases as exact regular (boundary) B-spline patches
+  // rather than isolated to the last level and approximated by end caps there.
+  po.useInfSharpPatch = true;
   m.refiner->RefineAdaptive(po.GetRefineAdaptiveOptions());
   m.patches.reset(Far::PatchTableFactory::Create(*m.refiner, po));
   m.map = std::make_unique<Far::PatchMap>(*m.patches);

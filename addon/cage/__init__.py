@@ -1,0 +1,1 @@
+"""Spline cages: a mesh deformed by the smooth limit surface of a cage (OpenSubdiv)."""

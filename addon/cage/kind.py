@@ -1,0 +1,77 @@
+"""The spline-cage deformer kind: a mesh bound to the smooth surface of a cage.
+
+The control object is a mesh whose faces are the control net: its Catmull-Clark
+limit surface (OpenSubdiv, as Blender's Subdivision Surface at infinite level)
+or bicubic Bezier patches. Every vertex was bound (marionette.cage_add) to its
+closest surface point (face, u, v) with an offset; each evaluation re-evaluates
+the surface there for the evaluated cage, placed in the mesh's space through
+both objects' matrices, and moves the vertex with its point (binding.py).
+
+Blending across patches: none is needed, and none is done. Each vertex follows
+one surface point. Its offset is normal to the surface wherever the closest
+point is inside the surface (the closest-point condition), and the normal part
+is rebuilt along the deformed unit normal; tangential parts (beyond open
+boundaries and sharp creases) are carried by the surface's differential
+a Du + b Dv, which is the same vector whichever face's parametrisation holds
+the point. The limit surface and its normal are continuous across patch
+boundaries (C2 / C1 at extraordinary vertices, G1 through Gregory end caps), so
+vertices on either side of a boundary move continuously: no seams, tested in
+tests/blender/cage/test_cage.py::test_no_seams_across_patch_boundaries.
+"""
+from ..stack.kinds import DeformerKind
+from . import binding, topology
+from .settings import MarionetteCageSettings
+
+
+class CageKind(DeformerKind):
+    id = 'CAGE'
+    label = "Spline Cage"
+    icon = 'MOD_MESHDEFORM'
+    add_operator = "marionette.cage_add"
+    control_types = ('MESH',)
+    settings_attr = "cage"
+    Settings = MarionetteCageSettings
+
+    def check(self, obj, deformer):
+        problem = super().check(obj, deformer)
+        if problem:
+            return problem
+        if deformer.control == obj:
+            return "%s: the cage can't be the deformed mesh itself" % deformer.name
+        return binding.problem(obj, deformer)
+
+    def signature(self, obj, deformer):
+        s = self.settings(deformer)
+        record = binding.info(obj, s)
+        net = topology.Net(deformer.control.data)
+        try:
+            cage = binding.cage_positions(obj, deformer.control).tobytes()
+        except topology.TopologyError as ex:
+            cage = str(ex)  # deform() reports it
+        return (s.binding, int(record["generation"]), net.crease_key(), s.max_distance, s.falloff, cage)
+
+    def deform(self, obj, deformer, positions, out):
+        net = topology.Net(deformer.control.data)
+        try:
+            st = binding.state(obj, deformer, net)
+            controls = topology.controls(binding.cage_positions(obj, deformer.control), st.patches)
+        except topology.TopologyError as ex:
+            raise ValueError(str(ex)) from None
+        st.deform(controls, positions, out)
+
+    def draw(self, layout, deformer):
+        s = self.settings(deformer)
+        row = layout.row(align=True)
+        row.prop(s, "surface", text="")
+        if s.surface == 'CATMULL_CLARK':
+            row.prop(s, "boundary_smooth", text="")
+        row = layout.row(align=True)
+        row.prop(s, "max_distance")
+        row.prop(s, "falloff")
+        layout.operator("marionette.cage_rebind", icon='FILE_REFRESH')
+
+    def forget(self, obj):
+        binding.forget(obj)
+
+
+KIND = CageKind()
