@@ -15,7 +15,7 @@ from . import native_check
 
 # Submodules in registration order; each owns register()/unregister() and a `classes` tuple.
 _submodule_names = ("stack.properties", "stack.operators", "ffd.operators", "skin.operators", "stack.handlers",
-                    "ui", "stack.ui", "cage.operators", "cage.ui", "ik.properties", "ik.operators", "ik.handlers", "ik.ui")
+                    "ui", "stack.ui", "cage.operators", "cage.ui", "ik.properties", "ik.operators", "ik.handlers", "ik.ui", "blendshape.registration")
 _registered = []
 
 

@@ -29,8 +29,8 @@ def reference_positions(obj):
     return key_positions(obj.data.shape_keys.reference_key).astype(np.float64)
 
 
-def evaluated_world_positions(obj, depsgraph):
-    """#V by 4 homogeneous world positions of obj's evaluated mesh (float64)."""
+def evaluated_local_positions(obj, depsgraph):
+    """#V by 3 float64 object-space positions of obj's evaluated mesh."""
     ev = obj.evaluated_get(depsgraph)
     mesh = ev.to_mesh()
     try:
@@ -38,8 +38,13 @@ def evaluated_world_positions(obj, depsgraph):
         mesh.vertices.foreach_get("co", co)
     finally:
         ev.to_mesh_clear()
-    co = co.reshape(-1, 3).astype(np.float64)
-    return co @ np.array(ev.matrix_world, dtype=np.float64)[:3, :3].T + np.array(ev.matrix_world)[:3, 3]
+    return co.reshape(-1, 3).astype(np.float64)
+
+
+def evaluated_world_positions(obj, depsgraph):
+    """#V by 3 float64 world positions of obj's evaluated mesh."""
+    m = np.array(obj.evaluated_get(depsgraph).matrix_world, dtype=np.float64)
+    return evaluated_local_positions(obj, depsgraph) @ m[:3, :3].T + m[:3, 3]
 
 
 def to_object_space(obj, world):

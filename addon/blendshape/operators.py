@@ -1,12 +1,12 @@
 """bpy.ops.marionette.blendshape_add, blendshape_bind_markers and blendshape_solve."""
 import bpy
 import numpy as np
-from bpy.props import FloatProperty, IntProperty, StringProperty
+from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import native
 from ..stack import handlers, stack_ops
 from . import kind
-from .common import Progress, evaluated_world_positions, keyframe_values, reference_positions, to_object_space
+from .common import Progress, evaluated_local_positions, evaluated_world_positions, keyframe_values, reference_positions, to_object_space
 
 MARKER_VERTICES = "marionette_vertices"  # on a marker empty: the mesh vertices it follows
 MARKER_WEIGHTS = "marionette_weights"    # ... and their weights (a surface point)
@@ -119,6 +119,10 @@ class MARIONETTE_OT_blendshape_solve(bpy.types.Operator):
 
     target: StringProperty(name="Target", description="Mesh object with the same vertex count to fit")
     markers: StringProperty(name="Markers", description="Collection of bound marker empties to fit instead")
+    space: EnumProperty(name="Space", default='OBJECT',
+                        items=[('OBJECT', "Object", "Compare the target's local vertex coordinates with the mesh's "
+                                                    "(a mesh animated beside this one)"),
+                               ('WORLD', "World", "Compare world positions (a scan registered in world space)")])
     frame_start: IntProperty(name="Start", default=1)
     frame_end: IntProperty(name="End", default=1)
     lambda_: FloatProperty(name="Lambda", default=0.0, min=0.0, description="Weight of |w|^2")
@@ -185,8 +189,10 @@ class MARIONETTE_OT_blendshape_solve(bpy.types.Operator):
                 if markers is not None:
                     world = np.array([m.evaluated_get(depsgraph).matrix_world.translation for m in markers])
                     D[f] = to_object_space(obj, world).reshape(-1) - base
-                else:
+                elif self.space == 'WORLD':
                     D[f] = to_object_space(obj, evaluated_world_positions(target, depsgraph)).reshape(-1) - base
+                else:
+                    D[f] = evaluated_local_positions(target, depsgraph).reshape(-1) - base
                 progress.step(f + 1, "read")
         finally:
             scene.frame_set(original)

@@ -18,7 +18,7 @@ The stack knows nothing about any of them beyond this interface:
 import importlib
 
 # Kind modules in the order they appear in the "Add Deformer" menu.
-_KIND_MODULES = ("..ffd.kind", "..skin.kind", "..cage.kind",)
+_KIND_MODULES = ("..ffd.kind", "..skin.kind", "..cage.kind", "..blendshape.kind",)
 
 _kinds = {}
 
