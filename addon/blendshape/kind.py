@@ -106,11 +106,15 @@ class BlendshapeKind(DeformerKind):
                 obj.active_shape_key_index)
 
     def deform(self, obj, deformer, positions, out):
+        from ..stack import evaluate
+        # The stack forgets every cache when a mesh update finds no remembered
+        # rest positions; with shape keys nothing else reads them, so every key
+        # change would rebuild the deltas. Remembering the rest keeps them.
+        evaluate.inputs_of(obj).rest_of(obj)
         deltas = key_deltas(obj, self.settings(deformer).threshold)
         base = positions
         if not pinned_to_reference(obj):
             # Blender (and the stack's input) show the pinned key: take its offset off.
-            from ..stack import evaluate
             keys = evaluate.inputs_of(obj).keys or {}
             active, reference = obj.active_shape_key, obj.data.shape_keys.reference_key
             get = lambda b: keys[b.name] if b.name in keys else key_positions(b)
