@@ -96,6 +96,10 @@ class BlendshapeKind(DeformerKind):
             return "%s: %s has no shape keys to mix" % (deformer.name, obj.name)
         if not key.use_relative:
             return "%s: absolute shape keys are not supported" % deformer.name
+        first = next(d for d in obj.marionette.deformers if d.kind == self.id and d.enabled)
+        if first != deformer:
+            return "%s: %s already mixes the shape keys (a second mix would double them)" % (
+                deformer.name, first.name)
         if not obj.show_only_shape_key:
             return ("%s: Blender is mixing the shape keys itself (the shape-key pin is off); turn the pin on "
                     "(or add the deformer with marionette.blendshape_add) so Marionette mixes them" % deformer.name)

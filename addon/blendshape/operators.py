@@ -48,6 +48,9 @@ class MARIONETTE_OT_blendshape_add(bpy.types.Operator):
         if key is None or len(key.key_blocks) < 2:
             self.report({'ERROR'}, "%s has no shape keys to mix" % obj.name)
             return {'CANCELLED'}
+        if any(d.kind == 'BLENDSHAPE' for d in obj.marionette.deformers):
+            self.report({'ERROR'}, "%s already has a Blendshapes deformer" % obj.name)
+            return {'CANCELLED'}
         d = stack_ops.add_deformer(obj, 'BLENDSHAPE', "Blendshapes")
         d.blendshape.pin_was_on = obj.show_only_shape_key
         stack = obj.marionette

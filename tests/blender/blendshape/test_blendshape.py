@@ -258,3 +258,62 @@ def test_errors_leave_mesh_and_keys_untouched(face, tmp_path):
             op(**kw)
     assert_untouched(cube, before)
     assert len(cube.marionette.deformers) == 0
+
+
+class RecordingLayout:
+    """A UILayout stand-in (background mode has none) that checks every property and
+    operator the panel names, including the operator properties it sets."""
+
+    def __init__(self, names):
+        self.names = names
+
+    def __getattr__(self, _):  # row, box, column, label, separator, template_list, ...
+        return lambda *a, **k: self
+
+    def prop(self, data, name, **_):
+        assert name in data.bl_rna.properties, name
+        self.names.add(name)
+
+    def prop_search(self, data, name, search_data, search_name, **_):
+        assert name in data.bl_rna.properties and search_name in search_data.bl_rna.properties, name
+        self.names.add(name)
+
+    def operator(self, idname, **_):
+        module, name = idname.split(".")
+        props = getattr(getattr(bpy.ops, module), name).get_rna_type().properties
+        self.names.add(idname)
+        return OperatorProps(props)
+
+
+class OperatorProps:
+    def __init__(self, props):
+        object.__setattr__(self, "props", props)
+
+    def __setattr__(self, name, value):
+        assert name in self.props, name
+
+
+@pytest.mark.parametrize("source", ['TARGET', 'MARKERS'])
+def test_panel_draws_existing_settings_and_operators(face, source):
+    import types
+    scene = bpy.context.scene
+    scene.marionette_blendshape.source = source
+    names = set()
+    context = types.SimpleNamespace(active_object=face, scene=scene)
+    panel = bpy.types.MARIONETTE_PT_blendshapes
+    assert panel.bl_parent_id == "MARIONETTE_PT_main" and panel.poll(context)
+    panel.draw(types.SimpleNamespace(layout=RecordingLayout(names)), context)
+    assert {"marionette.blendshape_add", "marionette.blendshape_solve", "marionette.blendshape_pca",
+            "marionette.lipsync", "lipsync_file"} <= names
+    assert ("markers" in names) == (source == 'MARKERS')
+    bpy.ops.marionette.lipsync_mapping_reset()
+    item = scene.marionette_lipsync_mapping[0]
+    bpy.types.MARIONETTE_UL_visemes.draw_item(None, context, RecordingLayout(names), scene, item, 0, None, "", 0)
+    assert {"phoneme", "shape_key"} <= names
+
+
+def test_second_blendshapes_deformer_is_refused(face):
+    add_blendshapes(face)
+    with pytest.raises(RuntimeError, match="already"):
+        bpy.ops.marionette.blendshape_add()
+    assert len(face.marionette.deformers) == 1
