@@ -234,11 +234,7 @@ class State:
         stats["loads"] += 1
 
     def deform(self, controls, positions, out):
-        deformed = self.binding.deform(controls)
-        np.subtract(deformed, self.rest_result, out=out)
-        if self.weights is not None:
-            out *= self.weights[:, None]
-        out += positions
+        self.binding.displace(controls, positions, self.rest_result, self.weights, out=out)
 
 
 _states = {}     # (object name, prefix) -> State

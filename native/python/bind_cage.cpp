@@ -47,17 +47,46 @@ py::array_t<int> to_numpy(const Eigen::VectorXi& v) {
   return out;
 }
 
+// A binding with its family and the prepared patch lookups of its vertices.
 struct PyBinding {
   Family family;
   CageBinding binding;
+  std::vector<SurfaceFamily::PatchRef> refs;
+
+  PyBinding(Family f, CageBinding b) : family(std::move(f)), binding(std::move(b)) {
+    py::gil_scoped_release release;
+    cage_prepare(*family, binding, refs);
+  }
+
   py::array_t<float> deform(const py::object& controls) const {
-    const Points c = points_of(controls, "controls");
+    const CageSurface surface(family, points_of(controls, "controls"));
     auto out = bind::output<float>(binding.faces.size(), {3}, false);
     Eigen::Map<FloatPoints> view(out.mutable_data(), binding.faces.size(), 3);
-    {
-      py::gil_scoped_release release;
-      cage_deform(CageSurface(family, c), binding, view);
+    py::gil_scoped_release release;
+    cage_deform(surface, binding, refs, view);
+    return out;
+  }
+
+  py::array_t<float> displace(const py::object& controls, const py::object& base, const py::object& reference,
+                              const py::object& weights, const py::object& out_obj) const {
+    const CageSurface surface(family, points_of(controls, "controls"));
+    const Eigen::Index n = binding.faces.size();
+    const auto b = bind::batch<float>(base, {3}, "base");
+    const auto r = bind::batch<float>(reference, {3}, "reference");
+    require(b.size() == n && r.size() == n, "base and reference need one row per bound vertex");
+    py::array_t<float, py::array::c_style | py::array::forcecast> w;
+    if (!weights.is_none()) {
+      w = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(weights);
+      require(bool(w) && w.ndim() == 1 && w.shape(0) == n, "weights: expected one float per bound vertex");
     }
+    py::array_t<float> out = out_obj.is_none() ? bind::output<float>(n, {3}, false) : out_obj.cast<py::array_t<float>>();
+    require(out.ndim() == 2 && out.shape(0) == n && out.shape(1) == 3 && (out.flags() & py::array::c_style),
+            "out: expected a C-contiguous float32 (V, 3) array");
+    Eigen::Map<FloatPoints> view(out.mutable_data(), n, 3);
+    const float* wp = weights.is_none() ? nullptr : w.data();
+    py::gil_scoped_release release;
+    cage_displace(surface, binding, refs, Eigen::Map<const FloatPoints>(b.array.data(), n, 3),
+                  Eigen::Map<const FloatPoints>(r.array.data(), n, 3), wp, view);
     return out;
   }
 };
@@ -95,10 +124,12 @@ struct PyLocator {
   std::shared_ptr<const CageLocator> locator;
   PyBinding bind(const py::object& vertices) const {
     const auto v = bind::batch<double>(vertices, {3}, "vertices");
-    PyBinding out{family, {}};
-    py::gil_scoped_release release;
-    out.binding = locator->bind(Eigen::Map<const Points>(v.array.data(), v.size(), 3));
-    return out;
+    CageBinding result;
+    {
+      py::gil_scoped_release release;
+      result = locator->bind(Eigen::Map<const Points>(v.array.data(), v.size(), 3));
+    }
+    return PyBinding(family, std::move(result));
   }
 };
 
@@ -119,17 +150,16 @@ PyBinding binding_py(const Family& f, const py::object& faces, const py::object&
   const auto u = bind::batch<double>(py::module_::import("numpy").attr("asarray")(uv, "float64"), {2}, "uv");
   const auto o = bind::batch<double>(py::module_::import("numpy").attr("asarray")(offsets, "float64"), {3}, "offsets");
   require(u.size() == n && o.size() == n, "faces, uv and offsets differ in length");
-  PyBinding out{f, {}};
-  out.binding.faces = Eigen::Map<const Eigen::VectorXi>(fa.data(), n);
-  out.binding.uv = Eigen::Map<const Params>(u.array.data(), n, 2);
-  out.binding.offsets = Eigen::Map<const Points>(o.array.data(), n, 3);
+  CageBinding b;
+  b.faces = Eigen::Map<const Eigen::VectorXi>(fa.data(), n);
+  b.uv = Eigen::Map<const Params>(u.array.data(), n, 2);
+  b.offsets = Eigen::Map<const Points>(o.array.data(), n, 3);
   const int nf = f->num_faces();
   for (Eigen::Index i = 0; i < n; ++i)
-    require(out.binding.faces[i] >= 0 && out.binding.faces[i] < nf,
-            "faces: index " + std::to_string(out.binding.faces[i]) + " outside this cage's " + std::to_string(nf) +
-                " faces (the cage changed since binding)");
-  require((out.binding.uv.array() >= 0).all() && (out.binding.uv.array() <= 1).all(), "uv: expected values in [0, 1]");
-  return out;
+    require(b.faces[i] >= 0 && b.faces[i] < nf, "faces: index " + std::to_string(b.faces[i]) + " outside this cage's " +
+                                                    std::to_string(nf) + " faces (the cage changed since binding)");
+  require((b.uv.array() >= 0).all() && (b.uv.array() <= 1).all(), "uv: expected values in [0, 1]");
+  return PyBinding(f, std::move(b));
 }
 
 }  // namespace
@@ -192,6 +222,10 @@ A cage of bicubic Bezier patches; controls are (patches, 4, 4, 3), b[f][i][j] wi
 
   py::class_<PyBinding>(m, "CageBinding", "Mesh vertices bound to a cage surface: face, uv and offset (a, b, c), p = S + a Du + b Dv + c N, N = Du x Dv / sqrt|Du x Dv|.")
       .def("deform", &PyBinding::deform, arg("controls"), "Deformed vertex positions (V, 3) float32.")
+      .def("displace", &PyBinding::displace, arg("controls"), arg("base"), arg("reference"), arg("weights") = py::none(),
+           arg("out") = py::none(),
+           "base + weights * (deform(controls) - reference), all float32 (V, 3) (weights (V,) or None), in one "
+           "pass; with reference = deform(rest controls), an unmoved cage returns base exactly.")
       .def_property_readonly("faces", [](const PyBinding& b) { return to_numpy(b.binding.faces); })
       .def_property_readonly("uv", [](const PyBinding& b) { return to_numpy(b.binding.uv); })
       .def_property_readonly("offsets", [](const PyBinding& b) { return to_numpy(b.binding.offsets); });

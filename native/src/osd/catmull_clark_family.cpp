@@ -174,19 +174,42 @@ const SparseRows& CatmullClarkFamily::patch_points() const { return impl_->stenc
 int CatmullClarkFamily::base_face(int ptex_face) const { return impl_->ptex_base.at(size_t(ptex_face)); }
 int CatmullClarkFamily::first_ptex_face(int base_face) const { return impl_->first_ptex.at(size_t(base_face)); }
 
+namespace {
+Far::PatchTable::PatchHandle handle_of(const SurfaceFamily::PatchRef& ref) {
+  Far::PatchTable::PatchHandle h;
+  h.arrayIndex = ref.array;
+  h.patchIndex = ref.patch;
+  h.vertIndex = ref.vertex;
+  return h;
+}
+}  // namespace
+
 void CatmullClarkFamily::basis(int face, double u, double v, PatchBasis& b, bool second) const {
-  require(face >= 0 && face < num_faces(), "catmull-clark cage: face index out of range");
-  u = std::clamp(u, 0.0, 1.0);
-  v = std::clamp(v, 0.0, 1.0);
-  const Far::PatchTable::PatchHandle* handle = impl_->map->FindPatch(face, u, v);
-  require(handle != nullptr, "catmull-clark cage: no patch at face " + std::to_string(face));
-  const auto cvs = impl_->patches->GetPatchVertices(*handle);
+  const PatchRef ref = locate(face, u, v);
+  if (!second) return basis_at(ref, face, u, v, b);
+  const auto handle = handle_of(ref);
+  const auto cvs = impl_->patches->GetPatchVertices(handle);
   b.count = cvs.size();
-  if (second)
-    impl_->patches->EvaluateBasis(*handle, u, v, b.wP, b.wDu, b.wDv, b.wDuu, b.wDuv, b.wDvv);
-  else
-    impl_->patches->EvaluateBasis(*handle, u, v, b.wP, b.wDu, b.wDv);
+  impl_->patches->EvaluateBasis(handle, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), b.wP, b.wDu, b.wDv,
+                                b.wDuu, b.wDuv, b.wDvv);
+  for (int i = 0; i < b.count; ++i) b.index[i] = cvs[i];
+}
+
+SurfaceFamily::PatchRef CatmullClarkFamily::locate(int face, double u, double v) const {
+  require(face >= 0 && face < num_faces(), "catmull-clark cage: face index out of range");
+  const Far::PatchTable::PatchHandle* h =
+      impl_->map->FindPatch(face, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0));
+  require(h != nullptr, "catmull-clark cage: no patch at face " + std::to_string(face));
+  return {h->arrayIndex, h->patchIndex, h->vertIndex};
+}
+
+void CatmullClarkFamily::basis_at(const PatchRef& ref, int, double u, double v, PatchBasis& b) const {
+  const auto handle = handle_of(ref);
+  const auto cvs = impl_->patches->GetPatchVertices(handle);
+  b.count = cvs.size();
+  impl_->patches->EvaluateBasis(handle, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), b.wP, b.wDu, b.wDv);
   for (int i = 0; i < b.count; ++i) b.index[i] = cvs[i];
 }
 
 }  // namespace marionette::osd
+

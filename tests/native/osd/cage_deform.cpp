@@ -17,7 +17,7 @@ namespace {
 
 FloatPoints deform(const std::shared_ptr<const SurfaceFamily>& fam, const CageBinding& b, const Points& controls) {
   FloatPoints out(b.faces.size(), 3);
-  cage_deform(CageSurface(fam, controls), b, out);
+  cage_deform(CageSurface(fam, controls), b, {}, out);
   return out;
 }
 
@@ -149,8 +149,42 @@ TEST(CageDeform, MismatchThrows) {
   const CageSurface rest(fam, cage.points);
   const CageBinding b = cage_bind(rest, points_near(rest, 10, 0.1, 1));
   FloatPoints out(9, 3);
-  EXPECT_THROW(cage_deform(rest, b, out), invalid_input);
+  EXPECT_THROW(cage_deform(rest, b, {}, out), invalid_input);
   const CageSurface other(std::make_shared<BezierFamily>(1), Points::Zero(16, 3));
   FloatPoints ok(10, 3);
-  EXPECT_THROW(cage_deform(other, b, ok), invalid_input);
+  EXPECT_THROW(cage_deform(other, b, {}, ok), invalid_input);
+  std::vector<SurfaceFamily::PatchRef> refs;
+  EXPECT_THROW(cage_prepare(other.family(), b, refs), invalid_input);
+  refs.resize(3);
+  EXPECT_THROW(cage_deform(rest, b, refs, ok), invalid_input);
+}
+
+// Prepared patch lookups give the same points bit for bit; the displacement is
+// base + w (p' - reference), and exactly base for an unmoved cage.
+TEST(CageDeform, PreparedLookupsAndDisplacement) {
+  for (const auto& cage : {torus(7, 5, 0.1, 3), mixed_sheet()}) {
+    const auto fam = cage.family();
+    const CageSurface rest(fam, cage.points);
+    const Points mesh = points_near(rest, 500, 0.3, 17);
+    const CageBinding b = cage_bind(rest, mesh);
+    std::vector<SurfaceFamily::PatchRef> refs;
+    cage_prepare(*fam, b, refs);
+    Points moved = cage.points;
+    moved.row(2) += Eigen::RowVector3d(0.3, -0.2, 0.4);
+    const CageSurface now(fam, moved);
+    FloatPoints plain(mesh.rows(), 3), prepared(mesh.rows(), 3), reference(mesh.rows(), 3), out(mesh.rows(), 3);
+    cage_deform(now, b, {}, plain);
+    cage_deform(now, b, refs, prepared);
+    EXPECT_EQ(plain, prepared);
+    cage_deform(rest, b, refs, reference);
+    FloatPoints base = mesh.cast<float>();
+    base.col(2).array() += 0.25f;  // e.g. a shape key above in the stack
+    std::vector<float> w(size_t(mesh.rows()));
+    for (size_t k = 0; k < w.size(); ++k) w[k] = float(k % 5) / 4;
+    cage_displace(now, b, refs, base, reference, w.data(), out);
+    for (Eigen::Index k = 0; k < mesh.rows(); ++k)
+      EXPECT_LT((out.row(k) - (base.row(k) + w[size_t(k)] * (prepared.row(k) - reference.row(k)))).norm(), 1e-6);
+    cage_displace(rest, b, refs, base, reference, nullptr, out);
+    EXPECT_EQ(out, base);
+  }
 }

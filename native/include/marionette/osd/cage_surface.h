@@ -44,6 +44,19 @@ class SurfaceFamily {
   // Basis at (face, u, v), with second derivatives when `second`; u, v are
   // clamped to [0, 1]. Thread-safe.
   virtual void basis(int face, double u, double v, PatchBasis& b, bool second = false) const = 0;
+
+  // What basis() looks up for a point, kept so that evaluating the same points
+  // again (every frame of a deformation) skips the search: for Catmull-Clark the
+  // patch the PatchMap finds, for Bezier the patch itself.
+  struct PatchRef {
+    int array = -1, patch = -1, vertex = -1;
+  };
+  virtual PatchRef locate(int face, double u, double v) const { return {face, face, 0}; }
+  // basis(face, u, v, b) given locate(face, u, v) (first derivatives only).
+  virtual void basis_at(const PatchRef& ref, int face, double u, double v, PatchBasis& b) const {
+    (void)ref;
+    basis(face, u, v, b);
+  }
 };
 
 // The basis offsets are stored in, at a surface point: the columns (Du, Dv, N)

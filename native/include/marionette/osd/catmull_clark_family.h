@@ -52,6 +52,8 @@ class CatmullClarkFamily : public SurfaceFamily {
   int num_controls() const override;
   const SparseRows& patch_points() const override;
   void basis(int face, double u, double v, PatchBasis& b, bool second = false) const override;
+  PatchRef locate(int face, double u, double v) const override;
+  void basis_at(const PatchRef& ref, int face, double u, double v, PatchBasis& b) const override;
 
   // The cage face a ptex face belongs to, and the first ptex face of a cage face.
   int base_face(int ptex_face) const;
