@@ -10,6 +10,7 @@ whose own depsgraph the handler receives) shows.
 import bpy
 from bpy.app.handlers import persistent
 
+from .. import app_handlers
 from ..stack import evaluation_context
 from . import solve
 
@@ -72,13 +73,9 @@ _handlers = (
 
 
 def register():
-    for handler_list, fn in _handlers:
-        if fn not in handler_list:
-            handler_list.append(fn)
+    app_handlers.add(_handlers)
 
 
 def unregister():
-    for handler_list, fn in _handlers:
-        if fn in handler_list:
-            handler_list.remove(fn)
+    app_handlers.remove(_handlers)
     solve.forget()

@@ -10,6 +10,7 @@ user's: its rest positions or weights may have changed.
 import bpy
 from bpy.app.handlers import persistent
 
+from .. import app_handlers
 from . import evaluate, evaluation_context
 
 _busy = False
@@ -87,12 +88,8 @@ _handlers = (
 
 
 def register():
-    for handler_list, fn in _handlers:
-        if fn not in handler_list:
-            handler_list.append(fn)
+    app_handlers.add(_handlers)
 
 
 def unregister():
-    for handler_list, fn in _handlers:
-        if fn in handler_list:
-            handler_list.remove(fn)
+    app_handlers.remove(_handlers)
