@@ -222,6 +222,7 @@ class State:
         edges, values = stored_creases(record)
         rest_family, self.patches = topology.family(net, record["surface"], record["boundary"], edges, values)
         self.family, _ = topology.family(net, record["surface"], record["boundary"])
+        self.crease_key = net.crease_key()
         self.rest_cage = np.array(record["rest_cage"], dtype=np.float64).reshape(-1, 3)
         self.rest_controls = topology.controls(self.rest_cage, self.patches)
         self.faces, self.uv, self.offsets = faces, uv.reshape(-1, 2), offsets.reshape(-1, 3)
@@ -242,11 +243,15 @@ _distances = {}  # (object name, prefix) -> distances to the rest surface, for w
 
 
 def state(obj, deformer, net=None):
+    """The deforming state of a checked deformer (binding.problem() is None):
+    cached until a rebind or a crease change of the cage."""
     key = (obj.name, deformer.cage.binding)
     st = _states.get(key)
     record = info(obj, deformer.cage)
-    if st is None or st.generation != int(record["generation"]):
-        st = _states[key] = State(obj, deformer, net or topology.Net(deformer.control.data))
+    if st is not None and st.generation == int(record["generation"]) and \
+            st.crease_key == topology.crease_key(*topology.creases(deformer.control.data)):
+        return st
+    st = _states[key] = State(obj, deformer, net or topology.Net(deformer.control.data))
     return st
 
 

@@ -43,17 +43,16 @@ class CageKind(DeformerKind):
     def signature(self, obj, deformer):
         s = self.settings(deformer)
         record = binding.info(obj, s)
-        net = topology.Net(deformer.control.data)
         try:
             cage = binding.cage_positions(obj, deformer.control).tobytes()
         except topology.TopologyError as ex:
             cage = str(ex)  # deform() reports it
-        return (s.binding, int(record["generation"]), net.crease_key(), s.max_distance, s.falloff, cage)
+        return (s.binding, int(record["generation"]), topology.crease_key(*topology.creases(deformer.control.data)),
+                s.max_distance, s.falloff, cage)
 
     def deform(self, obj, deformer, positions, out):
-        net = topology.Net(deformer.control.data)
         try:
-            st = binding.state(obj, deformer, net)
+            st = binding.state(obj, deformer)
             controls = topology.controls(binding.cage_positions(obj, deformer.control), st.patches)
         except topology.TopologyError as ex:
             raise ValueError(str(ex)) from None

@@ -29,21 +29,29 @@ class Net:
         mesh.polygons.foreach_get("loop_total", self.sizes)
         self.loops = np.empty(len(mesh.loops), dtype=np.int32)
         mesh.loops.foreach_get("vertex_index", self.loops)
-        edges = np.empty(len(mesh.edges) * 2, dtype=np.int32)
-        mesh.edges.foreach_get("vertices", edges)
-        crease = np.zeros(len(mesh.edges), dtype=np.float32)
-        if len(mesh.edges):
-            mesh.edges.foreach_get("crease", crease)
-        keep = crease > 0
-        self.crease_edges = edges.reshape(-1, 2)[keep]
-        self.crease_values = np.clip(crease[keep], 0.0, 1.0).astype(np.float64)
+        self.crease_edges, self.crease_values = creases(mesh)
         digest = hashlib.sha1()
         for a in (np.int64(self.vertex_count), self.sizes, self.loops):
             digest.update(np.ascontiguousarray(a).tobytes())
         self.topology = digest.hexdigest()  # what a binding's face indices depend on
 
     def crease_key(self):
-        return hashlib.sha1(self.crease_edges.tobytes() + self.crease_values.tobytes()).hexdigest()
+        return crease_key(self.crease_edges, self.crease_values)
+
+
+def creases(mesh):
+    """(#E by 2 vertex pairs, #E values in 0..1) of the mesh's creased edges."""
+    edges = np.empty(len(mesh.edges) * 2, dtype=np.int32)
+    mesh.edges.foreach_get("vertices", edges)
+    crease = np.zeros(len(mesh.edges), dtype=np.float32)
+    if len(mesh.edges):
+        mesh.edges.foreach_get("crease", crease)
+    keep = crease > 0
+    return edges.reshape(-1, 2)[keep], np.clip(crease[keep], 0.0, 1.0).astype(np.float64)
+
+
+def crease_key(edges, values):
+    return hashlib.sha1(edges.tobytes() + values.tobytes()).hexdigest()
 
 
 def _problem_text(ex):

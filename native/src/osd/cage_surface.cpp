@@ -32,7 +32,15 @@ void CageSurface::set_controls(const Eigen::Ref<const Points>& controls) {
           "cage: expected " + std::to_string(family_->num_controls()) + " control points, got " +
               std::to_string(controls.rows()));
   require(controls.allFinite(), "cage: control points contain NaN or infinite values");
-  patch_points_ = family_->patch_points() * controls;
+  // A plain row loop: Eigen would run this small product on OpenMP threads,
+  // whose start-up costs milliseconds when the cores are shared (inside Blender).
+  const SparseRows& S = family_->patch_points();
+  patch_points_.resize(S.rows(), 3);
+  for (Eigen::Index r = 0; r < S.rows(); ++r) {
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    for (SparseRows::InnerIterator it(S, r); it; ++it) sum += it.value() * controls.row(it.col());
+    patch_points_.row(r) = sum;
+  }
 }
 
 void CageSurface::evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
