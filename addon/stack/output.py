@@ -76,6 +76,8 @@ def modifier(obj, create=True):
     """The object's Marionette modifier, created first in the stack if asked."""
     mod = obj.modifiers.get(MODIFIER)
     if mod is not None and mod.type == 'NODES':
+        if mod.node_group is None or len(mod.node_group.inputs) != 2:
+            _upgrade(obj, mod)
         return mod
     if not create:
         return None
@@ -88,6 +90,14 @@ def modifier(obj, create=True):
         with bpy.context.temp_override(object=obj):
             bpy.ops.object.modifier_move_up(modifier=mod.name)
     return mod
+
+
+def _upgrade(obj, mod):
+    """A file saved before the holder existed (offsets in a mesh attribute)."""
+    mod.node_group = node_group()
+    old = obj.data.attributes.get("marionette_offset")
+    if old is not None:
+        obj.data.attributes.remove(old)
 
 
 def _socket(mod):

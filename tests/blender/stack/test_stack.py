@@ -371,3 +371,21 @@ def test_duplicated_object_gets_its_own_offsets(bent):
     half = evaluated_positions(copy)
     assert np.abs(half - deformed).max() > 1e-3
     assert np.array_equal(evaluated_positions(obj), deformed)
+
+
+def test_a_file_from_before_the_offsets_holder_is_upgraded(bent):
+    """Session-one files kept offsets in a `marionette_offset` attribute read by
+    a one-input node group; opening one must still deform, and drop the attribute."""
+    obj, lat = bent
+    deformed = evaluated_positions(obj)
+    old = bpy.data.node_groups.new("Marionette Output", 'GeometryNodeTree')
+    old.inputs.new('NodeSocketGeometry', "Geometry")
+    old.outputs.new('NodeSocketGeometry', "Geometry")
+    obj.modifiers["Marionette"].node_group = old
+    obj.data.attributes.new("marionette_offset", 'FLOAT_VECTOR', 'POINT')
+    from marionette.stack import evaluate
+    evaluate.forget()
+    evaluate.evaluate(obj, force=True)
+    assert np.abs(evaluated_positions(obj) - deformed).max() < 1e-6
+    assert "marionette_offset" not in obj.data.attributes
+    assert len(obj.modifiers["Marionette"].node_group.inputs) == 2
