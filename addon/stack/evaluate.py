@@ -35,6 +35,9 @@ def has_stack(obj):
     return obj is not None and obj.type == 'MESH' and len(obj.marionette.deformers) > 0
 
 
+KEY_PART = 2  # where the shape keys' state sits in a signature
+
+
 def signature(obj):
     """Everything the result depends on, except the rest mesh (checked apart)."""
     stack = obj.marionette
@@ -128,8 +131,15 @@ def result(obj):
 
 
 def mesh_changed(obj):
-    """Called when obj's mesh was updated (by the user): re-read what changed."""
+    """Called when obj's mesh was updated outside a frame change: re-read what changed.
+
+    Blender reports a mesh as updated when only its shape keys' values changed
+    (a slider); its rest and weights are untouched then, and re-reading the
+    weights costs seconds at a million vertices, so that case is told apart."""
     cache = inputs_of(obj)
+    last = _signatures.get(obj.name)
+    if last is not None and last[KEY_PART] != cache.key_signature(obj):
+        return
     if cache.weights or cache.table is not None:
         cache.forget_weights()
         _signatures.pop(obj.name, None)

@@ -21,17 +21,19 @@ def _stack_objects(scene):
     return [o for o in scene.objects if evaluate.has_stack(o)]
 
 
-def _update(scene, depsgraph, force=False):
+def updated_meshes_of(depsgraph):
+    return {u.id.original.name for u in depsgraph.updates
+            if isinstance(u.id, bpy.types.Mesh) and u.is_updated_geometry}
+
+
+def _update(scene, depsgraph, force=False, frame_change=False):
     global _busy
     if _busy:
         return
     _busy = True
     try:
-        updated_meshes = set()
-        if depsgraph is not None:
-            for u in depsgraph.updates:
-                if isinstance(u.id, bpy.types.Mesh) and u.is_updated_geometry:
-                    updated_meshes.add(u.id.original.name)
+        # A frame change animates; it never edits a mesh's own data.
+        updated_meshes = updated_meshes_of(depsgraph) if depsgraph is not None and not frame_change else set()
         with evaluation_context.using(depsgraph):
             _evaluate_scene(scene, updated_meshes, force)
     finally:
@@ -67,7 +69,7 @@ def on_depsgraph_update(scene, depsgraph):
 
 @persistent
 def on_frame_change(scene, depsgraph=None):
-    _update(scene, depsgraph)
+    _update(scene, depsgraph, frame_change=True)
 
 
 @persistent

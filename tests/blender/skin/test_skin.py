@@ -254,3 +254,35 @@ def test_dqs_with_a_scaled_bone_keeps_the_rigid_invariants(open_fixture):
     m = to_mesh @ end.matrix @ end.bone.matrix_local.inverted() @ to_mesh.inverted()
     want = np.array([m @ Vector(p) for p in rest[on_end]])
     assert np.abs(got[on_end] - want).max() < 1e-5
+
+
+def test_weights_are_reread_after_edits_but_not_for_key_changes(skin, monkeypatch):
+    """Blender reports the mesh updated both when its weights are edited and when
+    only a shape-key value changes (a slider, or animation); re-reading the
+    weights costs seconds at 1M vertices, so only the first re-reads them."""
+    obj, rig = skin('LBS')
+    from marionette.stack import inputs
+    reads = []
+    real = inputs.weight_table
+    monkeypatch.setattr(inputs, "weight_table", lambda mesh: reads.append(mesh.name) or real(mesh))
+    bulge = obj.data.shape_keys.key_blocks["Bulge"]
+    bulge.keyframe_insert("value", frame=1)
+    bulge.value = 0.5
+    bulge.keyframe_insert("value", frame=10)
+    for f in FRAMES:
+        bpy.context.scene.frame_set(f)
+        evaluated_positions(obj)
+    bulge.value = 0.25
+    evaluated_positions(obj)
+    assert reads == []
+    # A scripted weight edit, then mesh.update(): re-read, and Blender agrees.
+    obj.data.shape_keys.animation_data_clear()
+    bulge.value = 0.0
+    evaluated_positions(obj)
+    assert reads == []
+    expected = bpy.data.objects["expected_skin_lbs"]
+    for o in (obj, expected):
+        o.vertex_groups[3].add(list(range(0, len(o.data.vertices), 3)), 0.9, 'REPLACE')
+        o.data.update()
+    assert np.abs(evaluated_positions(obj) - evaluated_positions(expected)).max() < 1e-5
+    assert reads == [obj.data.name]
