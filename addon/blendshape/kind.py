@@ -14,7 +14,8 @@ sets the pin (and remembers the old state); with the pin off the deformer
 reports that Blender is mixing and is skipped, so keys are never doubled.
 Values stay animatable: Blender still animates them, it just doesn't mix.
 Vertex groups on keys are baked into the deltas; keys are re-read when the
-mesh's rest shape changes or Edit Mode is left.
+mesh's rest shape changes or Edit Mode is left. When only some values change
+the previous mix is updated by those keys alone (see Mix).
 """
 import numpy as np
 
@@ -25,6 +26,38 @@ from ..stack.kinds import DeformerKind
 from .settings import MarionetteBlendshapeSettings
 
 _cache = {}  # object name -> (structure, SparseDeltas, reference name)
+_mixes = {}  # object name -> Mix: the last result, updated incrementally
+
+# Incremental steps between full re-mixes: each step rounds once more (float32),
+# so after 8 the drift stays below 1e-6 relative, well inside Blender's agreement.
+MAX_STEPS = 8
+stats = {"full": 0, "incremental": 0}
+
+
+class Mix:
+    """The last mix of one object. When only some weights changed (one animated
+    value and a frame change, or a slider) and the input is the same, the new
+    mix is the old one plus the changed keys' deltas times the change, which
+    reads only those keys' stored rows instead of every key's."""
+
+    def __init__(self, deltas, base, weights):
+        self.deltas, self.base, self.weights = deltas, base, weights
+        self.result = native.blendshape_mix(base, deltas, weights)
+        self.steps = 0
+        stats["full"] += 1
+
+    def update(self, deltas, base, weights):
+        """True when the mix could be brought up to date in place."""
+        if deltas is not self.deltas or self.steps >= MAX_STEPS or not (
+                base is self.base or np.array_equal(base, self.base)):
+            return False
+        change = weights - self.weights
+        if change.any():
+            native.blendshape_mix(self.result, deltas, change, out=self.result)
+            self.steps += 1
+            stats["incremental"] += 1
+        self.base, self.weights = base, weights
+        return True
 
 
 def blocks_to_mix(key):
@@ -123,7 +156,11 @@ class BlendshapeKind(DeformerKind):
             active, reference = obj.active_shape_key, obj.data.shape_keys.reference_key
             get = lambda b: keys[b.name] if b.name in keys else key_positions(b)
             base = positions - (get(active) - get(reference))
-        native.blendshape_mix(base, deltas, key_weights(obj), out=out)
+        weights = key_weights(obj)
+        mix = _mixes.get(obj.name)
+        if mix is None or not mix.update(deltas, base, weights):
+            mix = _mixes[obj.name] = Mix(deltas, base, weights)
+        out[...] = mix.result
 
     def draw(self, layout, deformer):
         layout.prop(self.settings(deformer), "threshold")
@@ -134,8 +171,10 @@ class BlendshapeKind(DeformerKind):
     def forget(self, obj):
         if obj is None:
             _cache.clear()
+            _mixes.clear()
         else:
             _cache.pop(obj.name, None)
+            _mixes.pop(obj.name, None)
 
 
 KIND = BlendshapeKind()
