@@ -157,6 +157,13 @@ int CageLocator::build(int first, int count) {
 
 double CageLocator::closest(const Eigen::Vector3d& p, int& face, double& u, double& v) const {
   double best = std::numeric_limits<double>::infinity();
+  // A warm start: the caller's face and (u, v) (the previous vertex's closest
+  // point: mesh vertices come in spatially coherent order), so the search
+  // below starts with a tight bound and prunes most faces untried.
+  const int seed = face;
+  if (seed >= 0) {
+    best = closest_on_face(surface_, seed, p, options_.iterations, u, v);
+  }
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   queue.emplace(box_distance2(p, nodes_[0].lo, nodes_[0].hi), 0);
@@ -175,7 +182,7 @@ double CageLocator::closest(const Eigen::Vector3d& p, int& face, double& u, doub
     }
     for (int k = node.first; k < node.first + node.count; ++k) {
       const int f = order_[size_t(k)];
-      if (box_distance2(p, lo_[size_t(f)], hi_[size_t(f)]) >= best) continue;
+      if (f == seed || box_distance2(p, lo_[size_t(f)], hi_[size_t(f)]) >= best) continue;
       const Eigen::Index base = Eigen::Index(f) * samples_per_face_;
       Eigen::Index nearest;
       const double s2 = (samples_.middleRows(base, samples_per_face_).rowwise() - p.transpose())
@@ -197,15 +204,19 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
   out.faces.resize(n);
   out.uv.resize(n, 2);
   out.offsets.resize(n, 3);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = vertices.row(i).transpose();
-    int f = 0;
+  constexpr Eigen::Index chunk = 256;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (Eigen::Index c = 0; c < n; c += chunk) {
+    int f = -1;  // no warm start for a chunk's first vertex
     double u = 0.5, v = 0.5;
-    closest(p, f, u, v);
-    attach(surface_, f, u, v, p, out.offsets.row(i));
-    out.faces[i] = f;
-    out.uv.row(i) << u, v;
+    for (Eigen::Index i = c; i < std::min(n, c + chunk); ++i) {
+      const Eigen::Vector3d p = vertices.row(i).transpose();
+      closest(p, f, u, v);
+      double au = u, av = v;
+      attach(surface_, f, au, av, p, out.offsets.row(i));
+      out.faces[i] = f;
+      out.uv.row(i) << au, av;
+    }
   }
   return out;
 }

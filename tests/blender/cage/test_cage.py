@@ -420,3 +420,46 @@ def test_bezier_surface_points_stay_on_the_deformed_patches(objects):
     tree = BVHTree.FromPolygons([tuple(p) for p in dense], quads)
     assert distances(tree, got).max() < 2e-4
     assert distances(tree, points).max() > 0.05
+
+
+def test_bezier_cage_to_mesh_samples_the_independent_patches(objects):
+    cage = objects["cage_bezier"]
+    make_active(cage)
+    assert bpy.ops.marionette.cage_to_mesh(level=8, surface='BEZIER') == {'FINISHED'}
+    got = rest_positions(bpy.context.active_object)
+    want = bezier_surface(cage_co(cage), 9)  # the same (u, v) = (i / 8, j / 8)
+    assert cKDTree(want).query(got)[0].max() < 1e-5 and cKDTree(got).query(want)[0].max() < 1e-5
+    make_active(objects["cage_cc"])
+    with pytest.raises(RuntimeError, match="3m"):
+        bpy.ops.marionette.cage_to_mesh(level=4, surface='BEZIER')  # cage_cc is no Bezier grid
+
+
+def test_max_distance_and_falloff(objects):
+    obj, cage = objects["test_cage_sphere"], objects["cage_cc"]
+    d = bind(obj, cage, max_distance=0.5, falloff=0.2)
+    rest = rest_positions(obj)
+    weights = bound_attr(obj, d, "_weight", 1)
+    assert weights.min() == 0.0 and weights.max() == 1.0 and ((weights > 0) & (weights < 1)).any()
+    set_cage_co(cage, apply(np.array(Matrix.Translation((0.3, 0, 0))), cage_co(cage)))
+    moved = evaluated_positions(obj) - rest
+    shift = apply(mesh_space(obj, cage), np.zeros((1, 3)))[0] - apply(
+        mesh_space(obj, cage), -np.array([[0.3, 0, 0]]))[0]
+    assert np.abs(moved - weights[:, None] * shift).max() < 1e-5  # a translation, scaled by each weight
+    d.cage.max_distance = 0.0  # no limit: every weight 1, without rebinding
+    assert np.all(bound_attr(obj, d, "_weight", 1) == 1.0)
+    assert np.abs(evaluated_positions(obj) - rest - shift).max() < 1e-5
+
+
+def test_changed_creases_change_the_surface_not_the_binding(objects, native):
+    obj, cage = objects["test_cage_sheet"], objects["cage_cc"]
+    d = bind(obj, cage)
+    rest = rest_positions(obj)
+    for e in cage.data.edges:
+        e.crease = 0.0
+    cage.data.update()
+    got = evaluated_positions(obj)
+    assert d.error == "" and np.abs(got - rest).max() > 1e-3  # the smoother surface moves the sheet
+    for e in cage.data.edges:
+        e.crease = 1.0 if e.index in (73, 75) else 0.0
+    cage.data.update()
+    assert d.error == ""
