@@ -55,12 +55,6 @@ def cage_positions(obj, cage):
     return co @ m[:3, :3].T + m[:3, 3]
 
 
-def rest_mesh(obj):
-    co = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3).astype(np.float64)
-
-
 def falloff_weights(distance, max_distance, falloff):
     """1 within max_distance, a smoothstep down to 0 over `falloff` beyond it."""
     if max_distance <= 0:
@@ -75,7 +69,7 @@ class Bound:
     """A computed binding not yet stored (the operator checks everything first)."""
 
     def __init__(self, obj, cage, surface, boundary, progress=None):
-        mesh_rest = rest_mesh(obj)
+        mesh_rest = topology.positions(obj.data)
         if len(mesh_rest) == 0:
             raise TopologyError("%s has no vertices to bind" % obj.name)
         self.net = topology.Net(cage.data)
@@ -96,8 +90,7 @@ class Bound:
         self.offsets = np.concatenate([p.offsets for p in parts]).astype(np.float32)
         self.seconds = time.perf_counter() - start
         positions, _, _ = self.family.evaluate(controls, self.faces, self.uv.astype(np.float64))
-        rebuilt = self.family.binding(self.faces, self.uv, self.offsets).deform(controls)
-        self.distance = np.linalg.norm(rebuilt - positions, axis=1)
+        self.distance = np.linalg.norm(mesh_rest - positions, axis=1)  # to the closest surface point
         self.vertex_count = len(mesh_rest)
         stats["binds"] += 1
 

@@ -12,6 +12,7 @@ import hashlib
 import numpy as np
 
 from .. import native
+from ..stack.inputs import rest_positions
 
 BOUNDARY_KEEP_CORNERS = {'ALL': False, 'PRESERVE_CORNERS': True}
 
@@ -197,6 +198,5 @@ def _winding_matches(grid, faces):
 
 
 def positions(mesh):
-    co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    return co.reshape(-1, 3).astype(np.float64)
+    """#V by 3 float64 vertex positions of a mesh."""
+    return rest_positions(mesh).astype(np.float64)

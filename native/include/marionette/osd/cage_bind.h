@@ -11,6 +11,9 @@
 // is nearer than the best point found so far. A tried face runs Newton on
 // |S(u, v) - p|^2 from its nearest sample, (u, v) clamped to the face (no hop to
 // the neighbour: the neighbour is tried too when the point lies near the edge).
+// Vertices are taken in runs of 256, each search warm-started from the previous
+// vertex's closest point: on a spatially coherent mesh it starts with a tight
+// bound and most faces are pruned untried (the result is the same).
 #include <vector>
 
 #include "marionette/osd/cage_surface.h"
