@@ -127,6 +127,19 @@ def test_solve_recovers_generating_weights_and_keys_them(face):
     assert max(face["marionette_fit_rms"]) < 1e-5
 
 
+def test_solve_in_world_space_follows_the_objects(face):
+    mute_extras(face)
+    target = bpy.data.objects["test_bs_target"]
+    truth = np.array(target["generating_weights"])
+    assert bpy.ops.marionette.blendshape_solve(target=target.name, frame_start=2, frame_end=2,
+                                               space='WORLD') == {'FINISHED'}
+    assert np.abs(key_values_at(face, VISEMES, 2) - truth[1]).max() > 0.05  # 3 units away: no fit
+    target.matrix_world = face.matrix_world
+    assert bpy.ops.marionette.blendshape_solve(target=target.name, frame_start=2, frame_end=2,
+                                               space='WORLD') == {'FINISHED'}
+    assert np.abs(key_values_at(face, VISEMES, 2) - truth[1]).max() < 1e-4
+
+
 def test_solve_from_a_subset_of_markers(face):
     mute_extras(face)
     truth = np.array(bpy.data.objects["test_bs_target"]["generating_weights"])
