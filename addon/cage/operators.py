@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..stack import handlers, stack_ops
+from ..stack import stack_ops
 from . import binding, topology
 from .settings import BOUNDARIES, SURFACES
 
@@ -92,7 +92,8 @@ class MARIONETTE_OT_cage_add(bpy.types.Operator):
         d = stack_ops.add_deformer(obj, 'CAGE', "Cage", cage)
         d.cage.max_distance, d.cage.falloff = self.max_distance, self.falloff
         binding.store(obj, d, bound)
-        handlers.request(obj)
+        # No handlers.request(obj): the view-layer update after the operator evaluates
+        # the stack (an explicit request would evaluate a dirty 1M-vertex mesh once more).
         self.report({'INFO'}, "Bound %d vertices of %s to %s (%s, %d faces) in %.2f s" % (
             bound.vertex_count, obj.name, cage.name, self.surface.replace("_", "-").title(),
             bound.family.num_faces, bound.seconds))
@@ -127,7 +128,8 @@ class MARIONETTE_OT_cage_rebind(bpy.types.Operator):
             return {'CANCELLED'}
         binding.store(obj, d, bound)
         d.error = ""
-        handlers.request(obj)
+        # No handlers.request(obj): the view-layer update after the operator evaluates
+        # the stack (an explicit request would evaluate a dirty 1M-vertex mesh once more).
         self.report({'INFO'}, "Rebound %d vertices of %s to %s in %.2f s" % (
             bound.vertex_count, obj.name, d.control.name, bound.seconds))
         return {'FINISHED'}

@@ -27,7 +27,8 @@ void for_each_point(const CageSurface& surface, const CageBinding& binding,
   const Eigen::Index n = binding.faces.size();
   const SurfaceFamily& family = surface.family();
   const Points& q = surface.patch_points();
-#pragma omp parallel for schedule(static) if (n > 8192)
+// Serial below 32k points: thread start-up costs more than it saves inside Blender.
+#pragma omp parallel for schedule(static) if (n > 32768)
   for (Eigen::Index i = 0; i < n; ++i) {
     const int f = binding.faces[i];
     const double u = binding.uv(i, 0), v = binding.uv(i, 1);
@@ -56,7 +57,8 @@ void cage_prepare(const SurfaceFamily& family, const CageBinding& binding,
   for (Eigen::Index i = 0; i < n; ++i)
     require(binding.faces[i] >= 0 && binding.faces[i] < family.num_faces(), "cage prepare: binding is for another cage");
   refs.resize(size_t(n));
-#pragma omp parallel for schedule(static) if (n > 8192)
+// Serial below 32k points: thread start-up costs more than it saves inside Blender.
+#pragma omp parallel for schedule(static) if (n > 32768)
   for (Eigen::Index i = 0; i < n; ++i) refs[size_t(i)] = family.locate(binding.faces[i], binding.uv(i, 0), binding.uv(i, 1));
 }
 

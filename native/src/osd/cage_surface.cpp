@@ -86,7 +86,7 @@ void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const
   P.resize(n, 3);
   Du.resize(n, 3);
   Dv.resize(n, 3);
-#pragma omp parallel for schedule(static) if (n > 4096)
+#pragma omp parallel for schedule(static) if (n > 32768)
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::Vector3d p, du, dv;
     evaluate(faces[i], UV(i, 0), UV(i, 1), p, du, dv);
