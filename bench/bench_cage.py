@@ -47,6 +47,7 @@ def _scene(n):
     scenes.fresh()
     obj = scenes.grid(n)
     cage = box_cage()
+    scenes.evaluated_count(obj)  # the new mesh's first evaluation is not part of any bind
     return obj, cage
 
 
