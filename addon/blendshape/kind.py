@@ -10,7 +10,8 @@ shape-key pin (show_only_shape_key) on, which makes Blender show one key
 every key's weighted delta to its input, minus the pinned key's own offset
 from the basis, so the result is the full mix whichever key is active (the pin
 is a bypass while the deformer is on, not a solo view). marionette.blendshape_add
-sets the pin (and remembers the old state); with the pin off the deformer
+sets the pin and remembers the old state, which release_pins() restores once
+the object has no Blendshapes deformer any more; with the pin off the deformer
 reports that Blender is mixing and is skipped, so keys are never doubled.
 Values stay animatable: Blender still animates them, it just doesn't mix.
 Vertex groups on keys are baked into the deltas; keys are re-read when the
@@ -24,6 +25,8 @@ from ..stack.evaluation_context import evaluated
 from ..stack.inputs import key_positions
 from ..stack.kinds import DeformerKind
 from .settings import MarionetteBlendshapeSettings
+
+PIN_WAS_ON = "marionette_pin_was_on"  # on an object whose pin Marionette set: the pin before
 
 _cache = {}  # object name -> (structure, SparseDeltas, reference name)
 _mixes = {}  # object name -> Mix: the last result, updated incrementally
@@ -112,6 +115,16 @@ def key_weights(obj):
 def pinned_to_reference(obj):
     key = obj.data.shape_keys
     return obj.active_shape_key is None or obj.active_shape_key == key.reference_key or obj.active_shape_key.mute
+
+
+def release_pins(scene):
+    """Give Blender its shape-key mix back on objects whose Blendshapes deformer is gone."""
+    for obj in scene.objects:
+        if PIN_WAS_ON in obj and not any(d.kind == 'BLENDSHAPE' for d in obj.marionette.deformers):
+            was_on = bool(obj[PIN_WAS_ON])
+            del obj[PIN_WAS_ON]
+            if obj.show_only_shape_key != was_on:
+                obj.show_only_shape_key = was_on
 
 
 class BlendshapeKind(DeformerKind):

@@ -51,8 +51,9 @@ class MARIONETTE_OT_blendshape_add(bpy.types.Operator):
         if any(d.kind == 'BLENDSHAPE' for d in obj.marionette.deformers):
             self.report({'ERROR'}, "%s already has a Blendshapes deformer" % obj.name)
             return {'CANCELLED'}
-        d = stack_ops.add_deformer(obj, 'BLENDSHAPE', "Blendshapes")
-        d.blendshape.pin_was_on = obj.show_only_shape_key
+        stack_ops.add_deformer(obj, 'BLENDSHAPE', "Blendshapes")
+        if kind.PIN_WAS_ON not in obj:
+            obj[kind.PIN_WAS_ON] = obj.show_only_shape_key
         stack = obj.marionette
         stack.deformers.move(len(stack.deformers) - 1, 0)  # shape keys come first, as in Blender
         stack.active_index = 0

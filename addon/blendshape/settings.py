@@ -2,7 +2,7 @@
 PCA / lip-sync inputs (scene.marionette_blendshape) and the editable
 phoneme -> shape key mapping (scene.marionette_lipsync_mapping)."""
 import bpy
-from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty,
+from bpy.props import (CollectionProperty, EnumProperty, FloatProperty, IntProperty,
                        PointerProperty, StringProperty)
 
 
@@ -16,9 +16,6 @@ class MarionetteBlendshapeSettings(bpy.types.PropertyGroup):
         name="Sparsity Threshold", default=0.0, min=0.0, soft_max=0.01, precision=5, update=_tag,
         description="Vertex offsets of a shape key at or below this size (largest component) are dropped; "
                     "0 keeps every vertex that moves, so the mix is exact")
-    pin_was_on: BoolProperty(
-        name="Pin Was On", default=False,
-        description="The object's shape-key pin before Marionette took over the mix (restored on release)")
 
 
 def _mesh_poll(self, obj):

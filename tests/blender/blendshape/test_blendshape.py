@@ -342,6 +342,15 @@ def test_panel_draws_existing_settings_and_operators(face, source):
     assert {"phoneme", "shape_key"} <= names
 
 
+def test_removing_the_deformer_gives_blender_its_mix_back(face):
+    add_blendshapes(face)
+    bpy.context.scene.frame_set(5)
+    assert bpy.ops.marionette.deformer_remove() == {'FINISHED'}
+    bpy.context.view_layer.update()
+    assert not face.show_only_shape_key and "marionette_pin_was_on" not in face
+    assert np.abs(evaluated_positions(face) - evaluated_positions(bpy.data.objects["expected_bs_frame_5"])).max() < 1e-5
+
+
 def test_second_blendshapes_deformer_is_refused(face):
     add_blendshapes(face)
     with pytest.raises(RuntimeError, match="already"):
