@@ -463,3 +463,44 @@ def test_changed_creases_change_the_surface_not_the_binding(objects, native):
         e.crease = 1.0 if e.index in (73, 75) else 0.0
     cage.data.update()
     assert d.error == ""
+
+
+class _Layout:
+    """Records what a draw() asks for and checks every property it names exists."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def row(self, **_kw):
+        return _Layout(self.log)
+
+    column = box = row
+
+    def prop(self, data, name, **_kw):
+        assert name in data.bl_rna.properties, name
+        self.log.append(name)
+
+    def operator(self, idname, **_kw):
+        module, name = idname.split(".")
+        assert getattr(bpy.types, "%s_OT_%s" % (module.upper(), name), None) is not None, idname
+        self.log.append(idname)
+        return type("Props", (), {})()
+
+    def label(self, **_kw):
+        pass
+
+    def separator(self, **_kw):
+        pass
+
+
+def test_settings_and_sidebar_panels_draw(objects):
+    from marionette.cage import kind, ui
+    obj, cage = objects["test_cage_sheet"], objects["cage_cc"]
+    d = bind(obj, cage)
+    log = []
+    kind.KIND.draw(_Layout(log), d)
+    assert {"surface", "boundary_smooth", "max_distance", "falloff", "marionette.cage_rebind"} <= set(log)
+    cage.select_set(True)
+    panel = type("P", (), {"layout": _Layout(log)})()
+    ui.MARIONETTE_PT_cage.draw(panel, bpy.context)
+    assert {"marionette.cage_add", "marionette.cage_to_mesh"} <= set(log)
