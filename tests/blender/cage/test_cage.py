@@ -504,3 +504,34 @@ def test_settings_and_sidebar_panels_draw(objects):
     panel = type("P", (), {"layout": _Layout(log)})()
     ui.MARIONETTE_PT_cage.draw(panel, bpy.context)
     assert {"marionette.cage_add", "marionette.cage_to_mesh"} <= set(log)
+
+
+def test_no_seams_beyond_the_open_boundary(objects):
+    """A loop of points above and outside the open top binds to the boundary
+    curve with tangential offsets (a Du + b Dv): they too move continuously
+    from face to face. (Outside the convex rim the closest point itself moves
+    continuously; over the opening it would jump across the medial axis.)"""
+    cage = objects["cage_cc"]
+    t = np.linspace(0, 4, 801)[:-1]
+    side, s = np.floor(t).astype(int), (t % 1) * 3.1 - 1.55
+    c = np.full_like(s, 1.55)
+    xy = np.choose(side[:, None], [np.stack([s, -c], 1), np.stack([c, s], 1), np.stack([-s, c], 1),
+                                   np.stack([-c, -s], 1)])
+    points = np.column_stack([xy, np.full(len(xy), 2.3)])
+    me = bpy.data.meshes.new("rim")
+    me.from_pydata([tuple(p) for p in points], [(k, (k + 1) % len(points)) for k in range(len(points))], [])
+    obj = bpy.data.objects.new("rim", me)
+    bpy.context.scene.collection.objects.link(obj)
+    d = bind(obj, cage)
+    off = bound_attr(obj, d, "_offset", 3)
+    assert np.abs(off[:, :2]).max() > 0.1  # really tangential
+    set_cage_co(cage, smooth_noise(cage_co(cage), 0.25, 41))
+    rest = rest_positions(obj)
+    disp = evaluated_positions(obj) - rest
+    faces = bound_attr(obj, d, "_face", 1)
+    edges = np.array([e.vertices[:] for e in obj.data.edges])
+    rate = np.linalg.norm(disp[edges[:, 0]] - disp[edges[:, 1]], axis=1) / np.linalg.norm(
+        rest[edges[:, 0]] - rest[edges[:, 1]], axis=1)
+    crossing = faces[edges[:, 0]] != faces[edges[:, 1]]
+    assert crossing.sum() > 20
+    assert rate[crossing].max() < 1.5 * rate[~crossing].max() + 1e-3, (rate[crossing].max(), rate[~crossing].max())
