@@ -9,14 +9,18 @@ both objects' matrices, and moves the vertex with its point (binding.py).
 
 Blending across patches: none is needed, and none is done. Each vertex follows
 one surface point. Its offset is normal to the surface wherever the closest
-point is inside the surface (the closest-point condition), and the normal part
-is rebuilt along the deformed unit normal; tangential parts (beyond open
-boundaries and sharp creases) are carried by the surface's differential
-a Du + b Dv, which is the same vector whichever face's parametrisation holds
-the point. The limit surface and its normal are continuous across patch
-boundaries (C2 / C1 at extraordinary vertices, G1 through Gregory end caps), so
-vertices on either side of a boundary move continuously: no seams, tested in
-tests/blender/cage/test_cage.py::test_no_seams_across_patch_boundaries.
+point is inside the surface (the closest-point condition); the normal part is
+rebuilt along the deformed normal, scaled by the square root of the local area
+change (so a uniformly scaled cage scales the mesh, as Green coordinates do),
+and tangential parts (beyond open boundaries and sharp creases) are carried by
+the surface's differential a Du + b Dv, the same vector whichever face's
+parametrisation holds the point. The limit surface and its normal are
+continuous across patch boundaries (C2, C1 at extraordinary vertices, G1
+through Gregory end caps), so vertices either side of a boundary move
+continuously: no seams (tests/blender/cage/test_cage.py, test_no_seams_*).
+What is not continuous is the closest point itself across a medial axis
+(e.g. over the opening of an open cage): bind meshes that lie on one side of
+the surface, as with Blender's Surface Deform.
 """
 from ..stack.kinds import DeformerKind
 from . import binding, topology
