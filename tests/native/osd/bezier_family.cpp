@@ -54,6 +54,18 @@ TEST(BezierFamily, MatchesBezierPatchAndInterpolatesCorners) {
       Eigen::Vector3d p, du, dv;
       s.evaluate(f, i, j, p, du, dv);
       EXPECT_LT((p - controls.row(16 * f + 12 * i + 3 * j).transpose()).norm(), 1e-14);
+      // The course notes' corner tangents and twist: Du = 3 (b10 - b00), Dv = 3 (b01 - b00),
+      // Duv = 9 (b11 - b10 - b01 + b00), with the indices mirrored at the far corners.
+      auto b = [&](int a, int c2) {
+        const int r = i ? 3 - a : a, q = j ? 3 - c2 : c2;
+        return Eigen::Vector3d(controls.row(16 * f + 4 * r + q).transpose());
+      };
+      const double su = i ? -1 : 1, sv = j ? -1 : 1;
+      Eigen::Vector3d q, qu, qv, quu, quv, qvv;
+      s.evaluate(f, i, j, q, qu, qv, quu, quv, qvv);
+      EXPECT_LT((qu - su * 3 * (b(1, 0) - b(0, 0))).norm(), 1e-12);
+      EXPECT_LT((qv - sv * 3 * (b(0, 1) - b(0, 0))).norm(), 1e-12);
+      EXPECT_LT((quv - su * sv * 9 * (b(1, 1) - b(1, 0) - b(0, 1) + b(0, 0))).norm(), 1e-11);
     }
   }
 }
