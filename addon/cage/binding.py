@@ -143,7 +143,11 @@ def store(obj, deformer, bound):
         "vertex_count": bound.vertex_count,
         "generation": generation,
     }
-    s.surface, s.boundary_smooth = bound.surface, bound.boundary
+    # Assign only changes: every assignment runs the settings' update (an evaluation).
+    if s.surface != bound.surface:
+        s.surface = bound.surface
+    if s.boundary_smooth != bound.boundary:
+        s.boundary_smooth = bound.boundary
     forget(obj)
     _distances[(obj.name, p)] = bound.distance
     mesh.update_tag()

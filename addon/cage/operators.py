@@ -90,7 +90,10 @@ class MARIONETTE_OT_cage_add(bpy.types.Operator):
         if bound is None:
             return {'CANCELLED'}
         d = stack_ops.add_deformer(obj, 'CAGE', "Cage", cage)
-        d.cage.max_distance, d.cage.falloff = self.max_distance, self.falloff
+        if self.max_distance != d.cage.max_distance:  # each assignment runs the settings' update
+            d.cage.max_distance = self.max_distance
+        if self.falloff != d.cage.falloff:
+            d.cage.falloff = self.falloff
         binding.store(obj, d, bound)
         # No handlers.request(obj): the view-layer update after the operator evaluates
         # the stack (an explicit request would evaluate a dirty 1M-vertex mesh once more).
