@@ -157,18 +157,13 @@ class BlendshapeKind(DeformerKind):
 
     def deform(self, obj, deformer, positions, out):
         from ..stack import evaluate
-        # The stack forgets every cache when a mesh update finds no remembered
-        # rest positions; with shape keys nothing else reads them, so every key
-        # change would rebuild the deltas. Remembering the rest keeps them.
-        evaluate.inputs_of(obj).rest_of(obj)
         deltas = key_deltas(obj, self.settings(deformer).threshold)
         base = positions
         if not pinned_to_reference(obj):
             # Blender (and the stack's input) show the pinned key: take its offset off.
-            keys = evaluate.inputs_of(obj).keys or {}
+            inputs = evaluate.inputs_of(obj)
             active, reference = obj.active_shape_key, obj.data.shape_keys.reference_key
-            get = lambda b: keys[b.name] if b.name in keys else key_positions(b)
-            base = positions - (get(active) - get(reference))
+            base = positions - (inputs.key_of(obj, active.name) - inputs.key_of(obj, reference.name))
         weights = key_weights(obj)
         mix = _mixes.get(obj.name)
         if mix is None or not mix.update(deltas, base, weights):

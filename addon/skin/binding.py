@@ -68,7 +68,7 @@ def unmatched_groups(obj, armature_obj, exempt=()):
     return [g.name for g in obj.vertex_groups if g.name not in bones and g.name not in exempt]
 
 
-_influences = {}  # (object name, deformer name) -> (key, SkinInfluences)
+_influences = {}  # (object name, deformer name) -> (weight table, bone names, SkinInfluences)
 
 
 def forget(obj=None):
@@ -81,10 +81,12 @@ def influences(obj, deformer, names):
     """The SkinInfluences of obj for bones `names` (the bind's order), from
     the vertex groups named after them; normalised as Blender does."""
     table = inputs_of(obj).weight_table_of(obj)
-    key = (id(table), tuple(names))
+    names = tuple(names)
     cached = _influences.get((obj.name, deformer.name))
-    if cached is not None and cached[0] == key:
-        return cached[1]
+    # The cache holds the table itself: compared by identity, and kept alive
+    # so that a new table can never reuse its id.
+    if cached is not None and cached[0] is table and cached[1] == names:
+        return cached[2]
     slot = {name: i for i, name in enumerate(names)}
     bone_of_group = np.full(max(len(obj.vertex_groups), 1), -1, dtype=np.int32)
     for g in obj.vertex_groups:
@@ -96,5 +98,5 @@ def influences(obj, deformer, names):
     kept_offsets = np.zeros_like(offsets)
     np.cumsum(np.bincount(rows, minlength=len(offsets) - 1), out=kept_offsets[1:])
     result = native.skin_influences(kept_offsets, bones[keep], weights[keep], max(len(names), 1), normalize=True)
-    _influences[(obj.name, deformer.name)] = (key, result)
+    _influences[(obj.name, deformer.name)] = (table, names, result)
     return result

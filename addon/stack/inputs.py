@@ -60,7 +60,7 @@ class MeshInputs:
 
     def forget(self):
         self.rest = None
-        self.keys = None  # {key name: #V by 3 positions}
+        self.keys = None  # {key name: #V by 3 positions}, filled as keys are needed
         self.forget_weights()
 
     def forget_weights(self):
@@ -75,10 +75,8 @@ class MeshInputs:
 
     def rest_changed(self, obj):
         """True (and the cache refreshed) when the mesh's rest positions changed."""
-        if self.rest is None:
-            return True
         current = rest_positions(obj.data)
-        if current.shape == self.rest.shape and np.array_equal(current, self.rest):
+        if self.rest is not None and current.shape == self.rest.shape and np.array_equal(current, self.rest):
             return False
         self.forget()
         self.rest = current
@@ -120,19 +118,17 @@ class MeshInputs:
             return self.rest_of(obj)
         if not key.use_relative:
             raise ShapeKeyError("absolute shape keys are not supported; use relative shape keys")
-        if self.keys is None:
-            self.keys = {b.name: key_positions(b) for b in key.key_blocks}
         key = evaluated(key)  # animated values, in renders too
         blocks = key.key_blocks
         reference = key.reference_key
         if obj.show_only_shape_key:
             active = obj.active_shape_key or reference
-            return self.keys[active.name] if not active.mute else self.keys[reference.name]
+            return self.key_of(obj, reference.name if active.mute else active.name)
         mixed = None
         for block in blocks:
             if block == reference or block.mute or block.value == 0.0:
                 continue
-            delta = self.keys[block.name] - self.keys[block.relative_key.name]
+            delta = self.key_of(obj, block.name) - self.key_of(obj, block.relative_key.name)
             factor = np.float32(block.value)
             w = None
             if block.vertex_group in obj.vertex_groups:  # Blender ignores a missing group
@@ -142,5 +138,14 @@ class MeshInputs:
             else:
                 delta = delta * factor
             mixed = delta if mixed is None else mixed + delta
-        base = self.keys[reference.name]
+        base = self.key_of(obj, reference.name)
         return base if mixed is None else base + mixed
+
+    def key_of(self, obj, name):
+        """#V by 3 positions of shape key `name`, read when first needed (a pinned
+        or mostly-zero set of keys never reads the others)."""
+        if self.keys is None:
+            self.keys = {}
+        if name not in self.keys:
+            self.keys[name] = key_positions(obj.data.shape_keys.key_blocks[name])
+        return self.keys[name]
