@@ -89,8 +89,7 @@ class Bound:
         self.uv = np.concatenate([p.uv for p in parts]).astype(np.float32)
         self.offsets = np.concatenate([p.offsets for p in parts]).astype(np.float32)
         self.seconds = time.perf_counter() - start
-        positions, _, _ = self.family.evaluate(controls, self.faces, self.uv.astype(np.float64))
-        self.distance = np.linalg.norm(mesh_rest - positions, axis=1)  # to the closest surface point
+        self.distance = np.concatenate([p.distances for p in parts])  # to the closest surface points
         self.vertex_count = len(mesh_rest)
         stats["binds"] += 1
 

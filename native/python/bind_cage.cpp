@@ -228,5 +228,14 @@ A cage of bicubic Bezier patches; controls are (patches, 4, 4, 3), b[f][i][j] wi
            "pass; with reference = deform(rest controls), an unmoved cage returns base exactly.")
       .def_property_readonly("faces", [](const PyBinding& b) { return to_numpy(b.binding.faces); })
       .def_property_readonly("uv", [](const PyBinding& b) { return to_numpy(b.binding.uv); })
-      .def_property_readonly("offsets", [](const PyBinding& b) { return to_numpy(b.binding.offsets); });
+      .def_property_readonly("offsets", [](const PyBinding& b) { return to_numpy(b.binding.offsets); })
+      .def_property_readonly(
+          "distances",
+          [](const PyBinding& b) {
+            py::array_t<double> out(py::ssize_t(b.binding.distances.size()));
+            std::copy(b.binding.distances.data(), b.binding.distances.data() + b.binding.distances.size(),
+                      out.mutable_data());
+            return out;
+          },
+          "Distances (V,) to the closest surface points, from bind() (empty for a stored binding).");
 }

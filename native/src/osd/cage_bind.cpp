@@ -204,6 +204,7 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
   out.faces.resize(n);
   out.uv.resize(n, 2);
   out.offsets.resize(n, 3);
+  out.distances.resize(n);
   constexpr Eigen::Index chunk = 256;
 #pragma omp parallel for schedule(dynamic, 1)
   for (Eigen::Index c = 0; c < n; c += chunk) {
@@ -211,7 +212,7 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
     double u = 0.5, v = 0.5;
     for (Eigen::Index i = c; i < std::min(n, c + chunk); ++i) {
       const Eigen::Vector3d p = vertices.row(i).transpose();
-      closest(p, f, u, v);
+      out.distances[i] = std::sqrt(closest(p, f, u, v));
       double au = u, av = v;
       attach(surface_, f, au, av, p, out.offsets.row(i));
       out.faces[i] = f;

@@ -56,6 +56,7 @@ TEST(CageBind, OffsetsAreClosestPointDistances) {
       EXPECT_LT(b.offsets.row(k).head<2>().norm(), 1e-8 * std::max(1.0, d));
     }
     EXPECT_NEAR((near.row(k).transpose() - P).norm(), d, 1e-12);
+    EXPECT_NEAR(b.distances[k], d, 1e-9);
   }
 }
 

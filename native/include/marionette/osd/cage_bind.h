@@ -24,6 +24,7 @@ struct CageBinding {
   Eigen::VectorXi faces;  // #V face per vertex
   Params uv;              // #V by 2 face parameters
   Points offsets;         // #V by 3 offsets (a, b, c) in offset_frame() coordinates
+  Eigen::VectorXd distances;  // #V distances to the closest points (filled by binding; not needed to deform)
 };
 
 struct CageBindOptions {
