@@ -535,3 +535,19 @@ def test_no_seams_beyond_the_open_boundary(objects):
     crossing = faces[edges[:, 0]] != faces[edges[:, 1]]
     assert crossing.sum() > 20
     assert rate[crossing].max() < 1.5 * rate[~crossing].max() + 1e-3, (rate[crossing].max(), rate[~crossing].max())
+
+
+def test_several_cage_deformers_coexist_and_add_their_displacements(objects):
+    obj, cage = objects["test_cage_sheet"], objects["cage_cc"]
+    first = bind(obj, cage)
+    second = bind(obj, cage)  # the same rest: it reads the first one's output and adds its displacement
+    assert first.cage.binding != second.cage.binding
+    for d in (first, second):
+        assert all(d.cage.binding + suffix in obj.data.attributes for suffix in ("_face", "_uv", "_offset", "_weight"))
+    rest = rest_positions(obj)
+    set_cage_co(cage, smooth_noise(cage_co(cage), 0.15, 43))
+    twice = evaluated_positions(obj) - rest
+    second.enabled = False
+    once = evaluated_positions(obj) - rest
+    assert np.abs(once).max() > 1e-2
+    assert np.abs(twice - 2 * once).max() < 1e-5
