@@ -8,6 +8,7 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
+from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
 from .settings import MarionetteFFDSettings
@@ -74,23 +75,25 @@ class FFDKind(DeformerKind):
                 deformer.name, deformer.control.name, *dims, MIN_POINTS, MAX_POINTS)
         return None
 
+    def lattice_state(self, obj, deformer):
+        """(mesh -> lattice matrix, points per axis, grid min, grid max, deformed points)."""
+        def read():
+            lat_obj = deformer.control
+            lat = lat_obj.data
+            lo, hi = grid_bounds(lat_obj)
+            return (mesh_to_lattice(obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w), lo, hi,
+                    deformed_points(lat_obj))
+        return memo(obj, deformer, read)
+
     def signature(self, obj, deformer):
-        lat_obj = deformer.control
-        lat = lat_obj.data
-        lo, hi = grid_bounds(lat_obj)
+        matrix, dims, lo, hi, points = self.lattice_state(obj, deformer)
         s = self.settings(deformer)
-        return (mesh_to_lattice(obj, lat_obj).tobytes(), lat.points_u, lat.points_v, lat.points_w,
-                lo.tobytes(), hi.tobytes(), deformed_points(lat_obj).tobytes(),
-                s.outside, s.falloff)
+        return (matrix.tobytes(), dims, lo.tobytes(), hi.tobytes(), points.tobytes(), s.outside, s.falloff)
 
     def deform(self, obj, deformer, positions, out):
-        lat_obj = deformer.control
-        lat = lat_obj.data
-        lo, hi = grid_bounds(lat_obj)
+        matrix, dims, lo, hi, points = self.lattice_state(obj, deformer)
         s = self.settings(deformer)
-        native.ffd(positions, mesh_to_lattice(obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w),
-                   deformed_points(lat_obj), lo, hi,
-                   outside=s.outside, falloff=s.falloff, out=out)
+        native.ffd(positions, matrix, dims, points, lo, hi, outside=s.outside, falloff=s.falloff, out=out)
 
     def draw(self, layout, deformer):
         s = self.settings(deformer)

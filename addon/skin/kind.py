@@ -9,7 +9,7 @@ the rest frame, so the skin carries them with the bones.
 import numpy as np
 
 from .. import native
-from ..stack.evaluate import inputs_of
+from ..stack.evaluate import inputs_of, memo, new_pass
 from ..stack.kinds import DeformerKind
 from . import binding, correctives
 from .settings import MarionetteSkinBone, MarionetteSkinCorrective, MarionetteSkinSettings
@@ -45,17 +45,21 @@ class SkinKind(DeformerKind):
                 deformer.name, s.blend_vertex_group, obj.name)
         return correctives.check(obj, deformer, s)
 
+    def pose(self, obj, deformer):
+        """(bone names of the bind, #B by 4 by 4 posed H_i), read once per evaluation."""
+        def read():
+            names = [b.name for b in self.settings(deformer).bones]
+            return names, binding.pose_matrices(obj, deformer.control, names)
+        return memo(obj, deformer, read)
+
     def signature(self, obj, deformer):
         s = self.settings(deformer)
-        names = [b.name for b in s.bones]
-        return (binding.pose_matrices(obj, deformer.control, names).tobytes(), s.method, s.blend_vertex_group,
+        return (self.pose(obj, deformer)[1].tobytes(), s.method, s.blend_vertex_group,
                 correctives.signature(deformer.control, s))
 
     def matrices(self, obj, deformer):
-        s = self.settings(deformer)
-        names = [b.name for b in s.bones]
-        return names, native.skin_matrices(binding.pose_matrices(obj, deformer.control, names),
-                                           binding.stored_inverses(s))
+        names, pose = self.pose(obj, deformer)
+        return names, native.skin_matrices(pose, binding.stored_inverses(self.settings(deformer)))
 
     def deform(self, obj, deformer, positions, out):
         s = self.settings(deformer)
@@ -105,6 +109,7 @@ def normals(obj, deformer_name=None):
     mesh.vertices.foreach_get("co", rest)
     rest_normals = np.empty_like(rest)
     mesh.vertices.foreach_get("normal", rest_normals)
+    new_pass()  # read the pose as it is now
     names, skin = KIND.matrices(obj, deformer)
     table = binding.influences(obj, deformer, names)
     s = KIND.settings(deformer)

@@ -13,6 +13,25 @@ _inputs = {}      # object name -> MeshInputs
 _signatures = {}  # object name -> signature of its last evaluation
 _results = {}     # object name -> last evaluated positions (#V by 3 float32)
 stats = {"evaluations": 0}
+_pass = [0]       # numbers evaluations, so that a kind's signature and deform can share work
+_memo = {}        # (object name, deformer name) -> (pass, value)
+def new_pass():
+    """Start a new evaluation: memo() values of the last one are stale."""
+    _pass[0] += 1
+
+
+def memo(obj, deformer, compute):
+    """compute() once per evaluation of obj's stack: what a kind's signature
+    reads (a pose, lattice points) its deform then reuses instead of reading again."""
+    key = (obj.name, deformer.name)
+    hit = _memo.get(key)
+    if hit is not None and hit[0] == _pass[0]:
+        return hit[1]
+    value = compute()
+    _memo[key] = (_pass[0], value)
+    return value
+
+
 def inputs_of(obj):
     cache = _inputs.get(obj.name)
     if cache is None:
@@ -23,6 +42,7 @@ def inputs_of(obj):
 def forget(obj=None):
     """Drop caches (of one object, or all): after undo, reload or an edit."""
     names = [obj.name] if obj is not None else list(_inputs)
+    _memo.clear()
     for name in names:
         _inputs.pop(name, None)
         _signatures.pop(name, None)
@@ -56,10 +76,12 @@ def _set_error(deformer, message):
         deformer.error = message
 
 
-def run(obj, positions, deformers):
+def run(obj, positions, deformers, fresh=True):
     """Deform `positions` (#V by 3 float32) through `deformers`; returns (result, applied).
 
     Deformers that can't evaluate are skipped with their error recorded."""
+    if fresh:
+        new_pass()
     cache = inputs_of(obj)
     current = positions
     applied = 0
@@ -97,6 +119,7 @@ def evaluate(obj, force=False):
     """Bring obj's shown shape up to date. Returns True when it evaluated."""
     if not has_stack(obj) or obj.mode == 'EDIT':
         return False
+    new_pass()
     sig = signature(obj)
     if not force and _signatures.get(obj.name) == sig:
         return False
@@ -112,7 +135,7 @@ def evaluate(obj, force=False):
             _set_error(d, str(ex))
         output.mute(obj)
         return True
-    result, applied = run(obj, positions, obj.marionette.deformers)
+    result, applied = run(obj, positions, obj.marionette.deformers, fresh=False)
     _results[obj.name] = result
     if applied:
         output.write(obj, result - positions)
