@@ -48,17 +48,16 @@ def _poke(arm, step):
     step[0] += 1
 
 
-def scene(n, bones, with_groups=True):
+def scene(n, bones):
     scenes.fresh()
     obj = scenes.grid(n)
     arm, xs = rig(bones)
-    if with_groups:
-        weight(obj, xs)
+    weight(obj, xs)
     return obj, arm
 
 
-def blender_armature(n, bones, preserve_volume, with_groups=True):
-    obj, arm = scene(n, bones, with_groups)
+def blender_armature(n, bones, preserve_volume):
+    obj, arm = scene(n, bones)
     mod = obj.modifiers.new("Armature", 'ARMATURE')
     mod.object = arm
     mod.use_deform_preserve_volume = preserve_volume
@@ -98,14 +97,16 @@ def run(ctx):
     sizes = (10_000, 100_000) if ctx.quick else (10_000, 100_000, 1_000_000)
     for bones in (4, 64):
         for n in sizes:
-            null = blender_armature(n, bones, False, with_groups=False)
             for method, preserve in (('LBS', False), ('DQS', True)):
                 ours, bind_ms = marionette_skin(n, bones, method)
                 theirs = blender_armature(n, bones, preserve)
                 ctx.record("skin %s %d bones end to end" % (method, bones), n, ours,
                            "blender armature modifier%s" % (" preserve volume" if preserve else ""), theirs,
-                           blender_null_ms=round(null, 4), bind_ms=round(bind_ms, 1))
+                           bind_ms=round(bind_ms, 1))
                 k = kernel(native, n, bones, method)
                 ctx.record("skin %s %d bones kernel" % (method, bones), n, k,
-                           "blender armature modifier share (full minus null)", max(theirs - null, 1e-3),
+                           # An Armature modifier whose groups name no bone is not re-evaluated at
+                           # all on a pose change, so Blender's own skinning share can't be isolated
+                           # as for the lattice: the baseline is its whole evaluation.
+                           "blender armature modifier, whole evaluation", theirs,
                            m_influences_per_s=round(4 * n / k / 1e3, 1))
