@@ -73,6 +73,9 @@ class CageKind(DeformerKind):
         row.prop(s, "falloff")
         layout.operator("marionette.cage_rebind", icon='FILE_REFRESH')
 
+    def removed(self, obj, deformer):
+        binding.remove(obj, self.settings(deformer))
+
     def forget(self, obj):
         binding.forget(obj)
 

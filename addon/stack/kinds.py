@@ -14,6 +14,7 @@ The stack knows nothing about any of them beyond this interface:
     deform(obj, d, P, out) write deformed positions of P (#V by 3 float32) into out
     draw(layout, d)        its settings in the stack panel
     forget(obj)            drop any cache held for obj (undo, reload, rebind)
+    removed(obj, d)        d is leaving the stack (removed or applied): drop what it stored on obj
 """
 import importlib
 
@@ -73,4 +74,7 @@ class DeformerKind:
         pass
 
     def forget(self, obj):
+        pass
+
+    def removed(self, obj, deformer):
         pass

@@ -4,12 +4,12 @@ Measured here (Blender 3.4.1, 2 cores, a grid, median ms from a write to the
 evaluated mesh being ready; bench/bench_output.py repeats it):
 
     path                                             10k     100k     1M
-    vertices.foreach_set('co') f32 + update         0.61     6.8     496
-    shape-key data foreach_set + update             1.16    11.0     345
-    offset attribute on the mesh + Geometry Nodes   0.76     7.1     487
-    Mesh Cache modifier reading a file we write     1.51     8.0     268
-    offsets held by a vertex-only mesh (chosen)     see bench_output
-    Blender's Lattice modifier (reference)          1.09    10.4     240
+    vertices.foreach_set('co') f32 + update         0.87     7.5     574
+    shape-key data foreach_set + update             1.55    14.3     410
+    offset attribute on the mesh + Geometry Nodes   0.98     8.8     585
+    Mesh Cache modifier reading a file we write     1.52     9.9     242
+    offsets held by a vertex-only mesh (chosen)     1.04     8.4     268
+    Blender's Lattice modifier (reference)          1.34    12.2     290
 
 Anything written into the deformed object's own mesh makes Blender copy that
 whole mesh (edges, faces, UVs...) on the next evaluation, which at 1M costs
@@ -20,7 +20,8 @@ at the top of the deformed object's stack. Its node group samples the
 holder's vertex positions by index and adds them to the position. Writing the
 holder re-copies only its 12 bytes per vertex, and the deformed object
 re-evaluates through the depsgraph relation, the cheap path Blender's own
-deform modifiers take. So:
+deform modifiers take. A Mesh Cache file is as fast at 1M but slower below,
+and lives outside the .blend. So:
   - the rest mesh (vertex positions, shape keys, weights) is never written;
   - the order is shape keys -> Marionette deformers -> Blender's modifiers;
   - Edit Mode edits the rest shape (the modifier is hidden in Edit Mode);

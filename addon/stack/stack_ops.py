@@ -1,5 +1,5 @@
 """Stack edits shared by every kind's add operator and the stack operators."""
-from . import evaluate, output
+from . import evaluate, kinds, output
 
 
 def unique_name(obj, base):
@@ -26,6 +26,8 @@ def add_deformer(obj, kind, name, control=None):
 
 def remove_deformer(obj, index):
     stack = obj.marionette
+    d = stack.deformers[index]
+    kinds.get(d.kind).removed(obj, d)
     stack.deformers.remove(index)
     stack.active_index = min(stack.active_index, max(len(stack.deformers) - 1, 0))
     if len(stack.deformers) == 0:

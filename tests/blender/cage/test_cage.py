@@ -551,3 +551,16 @@ def test_several_cage_deformers_coexist_and_add_their_displacements(objects):
     once = evaluated_positions(obj) - rest
     assert np.abs(once).max() > 1e-2
     assert np.abs(twice - 2 * once).max() < 1e-5
+
+
+@pytest.mark.parametrize("operator", ["deformer_remove", "deformer_apply"])
+def test_removing_or_applying_drops_the_binding_from_the_mesh(objects, operator):
+    obj, cage = objects["test_cage_sheet"], objects["cage_cc"]
+    attributes, props = set(obj.data.attributes.keys()), set(obj.data.keys())
+    d = bind(obj, cage)
+    prefix = d.cage.binding
+    assert prefix + "_face" in obj.data.attributes
+    make_active(obj)
+    assert getattr(bpy.ops.marionette, operator)() == {'FINISHED'}
+    assert set(obj.data.attributes.keys()) == attributes
+    assert set(obj.data.keys()) == props
