@@ -15,6 +15,20 @@ class MARIONETTE_PT_main(bpy.types.Panel):
         layout.label(text="Native core %s" % native.__version__, icon='CHECKMARK')
 
 
+class SubPanel:
+    """Mixin for a sub-panel of the Marionette tab, shown when the active
+    object is an `object_type`."""
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Marionette"
+    bl_parent_id = "MARIONETTE_PT_main"
+    object_type = 'MESH'
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None and context.active_object.type == cls.object_type
+
+
 classes = (MARIONETTE_PT_main,)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -117,14 +117,13 @@ def pinned_to_reference(obj):
     return obj.active_shape_key is None or obj.active_shape_key == key.reference_key or obj.active_shape_key.mute
 
 
-def release_pins(scene):
-    """Give Blender its shape-key mix back on objects whose Blendshapes deformer is gone."""
-    for obj in scene.objects:
-        if PIN_WAS_ON in obj and not any(d.kind == 'BLENDSHAPE' for d in obj.marionette.deformers):
-            was_on = bool(obj[PIN_WAS_ON])
-            del obj[PIN_WAS_ON]
-            if obj.show_only_shape_key != was_on:
-                obj.show_only_shape_key = was_on
+def release_pin(obj):
+    """Give Blender its shape-key mix back (the Blendshapes deformer is leaving)."""
+    if PIN_WAS_ON in obj:
+        was_on = bool(obj[PIN_WAS_ON])
+        del obj[PIN_WAS_ON]
+        if obj.show_only_shape_key != was_on:
+            obj.show_only_shape_key = was_on
 
 
 class BlendshapeKind(DeformerKind):
@@ -135,6 +134,9 @@ class BlendshapeKind(DeformerKind):
     control_types = ()
     settings_attr = "blendshape"
     Settings = MarionetteBlendshapeSettings
+
+    def removed(self, obj, deformer):
+        release_pin(obj)
 
     def check(self, obj, deformer):
         key = obj.data.shape_keys

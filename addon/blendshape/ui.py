@@ -1,6 +1,8 @@
 """The Blendshapes sub-panel of the Marionette sidebar tab."""
 import bpy
 
+from ..ui import SubPanel
+
 
 class MARIONETTE_UL_visemes(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
@@ -9,18 +11,10 @@ class MARIONETTE_UL_visemes(bpy.types.UIList):
         row.prop_search(item, "shape_key", context.active_object.data.shape_keys, "key_blocks", text="")
 
 
-class MARIONETTE_PT_blendshapes(bpy.types.Panel):
+class MARIONETTE_PT_blendshapes(SubPanel, bpy.types.Panel):
     bl_label = "Blendshapes"
     bl_idname = "MARIONETTE_PT_blendshapes"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
-    bl_parent_id = "MARIONETTE_PT_main"
     bl_options = {'DEFAULT_CLOSED'}
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout

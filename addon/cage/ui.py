@@ -1,19 +1,13 @@
 """Sidebar sub-panel: bind the active mesh to a selected cage, polygonise a cage."""
 import bpy
 
+from ..ui import SubPanel
 
-class MARIONETTE_PT_cage(bpy.types.Panel):
+
+class MARIONETTE_PT_cage(SubPanel, bpy.types.Panel):
     bl_label = "Spline Cage"
     bl_idname = "MARIONETTE_PT_cage"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
-    bl_parent_id = "MARIONETTE_PT_main"
     bl_options = {'DEFAULT_CLOSED'}
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout

@@ -63,13 +63,7 @@ def on_load(*_args):
     update(bpy.context.scene, None)  # None: the context's depsgraph, which is this scene's
 
 
-_handlers = (
-    (bpy.app.handlers.depsgraph_update_post, on_depsgraph_update),
-    (bpy.app.handlers.frame_change_post, on_frame_change),
-    (bpy.app.handlers.load_post, on_load),
-    (bpy.app.handlers.undo_post, on_load),
-    (bpy.app.handlers.redo_post, on_load),
-)
+_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load)
 
 
 def register():

@@ -1,6 +1,8 @@
 """The IK sidebar panel: the active armature's chains with solver, error and iterations."""
 import bpy
 
+from ..ui import SubPanel
+
 
 class MARIONETTE_UL_ik_chains(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
@@ -13,17 +15,10 @@ class MARIONETTE_UL_ik_chains(bpy.types.UIList):
                  icon='RESTRICT_VIEW_OFF' if item.enabled else 'RESTRICT_VIEW_ON')
 
 
-class MARIONETTE_PT_ik(bpy.types.Panel):
+class MARIONETTE_PT_ik(SubPanel, bpy.types.Panel):
     bl_label = "IK Chains"
     bl_idname = "MARIONETTE_PT_ik"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
-    bl_parent_id = "MARIONETTE_PT_main"
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'ARMATURE'
+    object_type = 'ARMATURE'
 
     def draw(self, context):
         layout = self.layout

@@ -2,6 +2,7 @@
 import bpy
 
 from . import kinds
+from ..ui import SubPanel
 
 
 class MARIONETTE_MT_deformer_add(bpy.types.Menu):
@@ -23,17 +24,9 @@ class MARIONETTE_UL_deformers(bpy.types.UIList):
                  icon='RESTRICT_VIEW_OFF' if item.enabled else 'RESTRICT_VIEW_ON')
 
 
-class MARIONETTE_PT_stack(bpy.types.Panel):
+class MARIONETTE_PT_stack(SubPanel, bpy.types.Panel):
     bl_label = "Deformers"
     bl_idname = "MARIONETTE_PT_stack"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
-    bl_parent_id = "MARIONETTE_PT_main"
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None and context.active_object.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout
