@@ -14,22 +14,27 @@ _signatures = {}  # object name -> signature of its last evaluation
 _results = {}     # object name -> last evaluated positions (#V by 3 float32)
 stats = {"evaluations": 0}
 _pass = [0]       # numbers evaluations, so that a kind's signature and deform can share work
-_memo = {}        # (object name, deformer name) -> (pass, value)
+_memo = {}        # (object name, deformer name, what) -> (pass, value)
 def new_pass():
     """Start a new evaluation: memo() values of the last one are stale."""
     _pass[0] += 1
 
 
-def memo(obj, deformer, compute):
+def memo(obj, deformer, compute, what="state"):
     """compute() once per evaluation of obj's stack: what a kind's signature
     reads (a pose, lattice points) its deform then reuses instead of reading again."""
-    key = (obj.name, deformer.name)
+    key = (obj.name, deformer.name, what)
     hit = _memo.get(key)
     if hit is not None and hit[0] == _pass[0]:
         return hit[1]
     value = compute()
     _memo[key] = (_pass[0], value)
     return value
+
+
+def check(obj, deformer, kind):
+    """kind.check, once per evaluation (the signature and the run both ask)."""
+    return memo(obj, deformer, lambda: kind.check(obj, deformer), "check")
 
 
 def inputs_of(obj):
@@ -67,7 +72,7 @@ def signature(obj):
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
                       d.control.name if d.control else None,
-                      kind.signature(obj, d) if d.enabled and d.strength > 0 and kind.check(obj, d) is None else None))
+                      kind.signature(obj, d) if d.enabled and d.strength > 0 and check(obj, d, kind) is None else None))
     return tuple(parts)
 
 
@@ -89,7 +94,7 @@ def run(obj, positions, deformers, fresh=True):
         if not d.enabled or d.strength <= 0.0:
             continue
         kind = kinds.get(d.kind)
-        problem = kind.check(obj, d)
+        problem = check(obj, d, kind)
         weights = None
         if problem is None:
             try:
