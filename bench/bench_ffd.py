@@ -28,15 +28,35 @@ def blender_lattice(n, points, stacked=1, deforming=True):
     return median_ms(lambda: (_poke(lat, step), scenes.evaluated_count(obj)), repeat=9, warmup=2)
 
 
-def marionette_ffd(n, points):
+def side_by_side(n, points, repeat=15):
+    """(ours, Blender's) median ms, measured alternately in one scene so that the
+    machine's drift between runs cancels: two copies of the mesh, one with
+    Marionette's FFD and one with Blender's Lattice modifier, each on its own
+    lattice; each poke re-evaluates only its own object. Marionette's handlers
+    are off while Blender's side is timed, so it pays nothing for ours."""
+    import statistics
+    import time
     scenes.fresh()
-    obj = scenes.grid(n)
-    lat = scenes.lattice_around(obj, points)
-    from marionette.stack import stack_ops
-    stack_ops.add_deformer(obj, 'FFD', "FFD", lat)
-    scenes.evaluated_count(obj)
-    step = [0]
-    return median_ms(lambda: (_poke(lat, step), scenes.evaluated_count(obj)), repeat=9, warmup=2)
+    ours_obj, theirs_obj = scenes.grid(n, "ours"), scenes.grid(n, "theirs")
+    ours_lat, theirs_lat = scenes.lattice_around(ours_obj, points), scenes.lattice_around(theirs_obj, points)
+    from marionette.stack import handlers, stack_ops
+    stack_ops.add_deformer(ours_obj, 'FFD', "FFD", ours_lat)
+    theirs_obj.modifiers.new("Lattice", 'LATTICE').object = theirs_lat
+    times = {"ours": [], "theirs": []}
+    steps = {"ours": [0], "theirs": [0]}
+    pairs = (("ours", ours_lat, ours_obj), ("theirs", theirs_lat, theirs_obj))
+    for i in range(repeat + 2):
+        for name, lat, obj in pairs:
+            if name == "theirs":
+                handlers.unregister()
+            t0 = time.perf_counter()
+            _poke(lat, steps[name])
+            scenes.evaluated_count(obj)
+            if i >= 2:  # warm-up
+                times[name].append((time.perf_counter() - t0) * 1e3)
+            if name == "theirs":
+                handlers.register()
+    return statistics.median(times["ours"]), statistics.median(times["theirs"])
 
 
 def kernel(native, n, points):
@@ -53,8 +73,7 @@ def run(ctx):
     import marionette.native as native
     sizes = (10_000, 100_000) if ctx.quick else (10_000, 100_000, 1_000_000)
     for n in sizes:
-        ours = marionette_ffd(n, (4, 4, 4))
-        theirs = blender_lattice(n, (4, 4, 4))
+        ours, theirs = side_by_side(n, (4, 4, 4))
         null = blender_lattice(n, (4, 4, 4), deforming=False)
         ctx.record("ffd 4x4x4 end to end", n, ours, "blender lattice modifier 4x4x4 bspline", theirs,
                    blender_null_ms=round(null, 4))
