@@ -134,6 +134,9 @@ class BlendshapeKind(DeformerKind):
     control_types = ()
     settings_attr = "blendshape"
     Settings = MarionetteBlendshapeSettings
+    # Its input is the shape keys themselves: applying would mix them into every key.
+    apply_problem = ("the shape keys are its data; remove it, or use Blender's Shape Keys > "
+                     "New Shape from Mix")
 
     def removed(self, obj, deformer):
         release_pin(obj)

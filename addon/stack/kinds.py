@@ -15,6 +15,7 @@ The stack knows nothing about any of them beyond this interface:
     draw(layout, d)        its settings in the stack panel
     forget(obj)            drop any cache held for obj (undo, reload, rebind)
     removed(obj, d)        d is leaving the stack (removed or applied): drop what it stored on obj
+    apply_problem          why deformer_apply can't apply this kind, or "" when it can
 """
 import importlib
 
@@ -51,6 +52,7 @@ class DeformerKind:
     settings_attr = ""
     Settings = None
     nested_settings = ()
+    apply_problem = ""
 
     def settings(self, deformer):
         return getattr(deformer, self.settings_attr)

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
-from . import evaluate, handlers, output, pointcache, stack_ops
+from . import evaluate, handlers, kinds, output, pointcache, stack_ops
 from .inputs import key_positions
 
 CACHE_MODIFIER = "Marionette Cache"
@@ -85,6 +85,10 @@ class MARIONETTE_OT_deformer_apply(_StackOperator, bpy.types.Operator):
         if index is None:
             return {'CANCELLED'}
         d = obj.marionette.deformers[index]
+        problem = kinds.get(d.kind).apply_problem
+        if problem:
+            self.report({'ERROR'}, "Cannot apply %s: %s" % (d.name, problem))
+            return {'CANCELLED'}
         cache = evaluate.inputs_of(obj)
         key = obj.data.shape_keys
         # Deform every shape (the rest, or each shape key's absolute positions)

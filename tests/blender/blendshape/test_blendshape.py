@@ -356,3 +356,16 @@ def test_second_blendshapes_deformer_is_refused(face):
     with pytest.raises(RuntimeError, match="already"):
         bpy.ops.marionette.blendshape_add()
     assert len(face.marionette.deformers) == 1
+
+
+def test_applying_the_deformer_is_refused_and_changes_nothing(face):
+    add_blendshapes(face)
+    bpy.context.scene.frame_set(5)
+    before = evaluated_positions(face)
+    from marionette.stack.inputs import key_positions as key_data
+    keys = [key_data(b) for b in face.data.shape_keys.key_blocks]
+    with pytest.raises(RuntimeError, match="shape keys are its data"):
+        bpy.ops.marionette.deformer_apply()
+    assert len(face.marionette.deformers) == 1
+    assert all(np.array_equal(k, key_data(b)) for k, b in zip(keys, face.data.shape_keys.key_blocks))
+    assert np.array_equal(evaluated_positions(face), before)
