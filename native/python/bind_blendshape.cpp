@@ -74,6 +74,22 @@ py::array view_of(const std::vector<T>& v, py::handle owner, std::vector<py::ssi
   return a;
 }
 
+// A mixing kernel (positions or normals) on Python arrays, GIL released.
+template <typename T, typename Kernel>
+py::array_t<T> mix(Kernel kernel, py::handle base, const SparseDeltas<T>& deltas, py::handle weights,
+                   py::handle out, const char* base_name) {
+  const auto b = shape_rows<T>(base, base_name);
+  const Vec<T> w = vector_of<T>(weights, "weights");
+  py::array_t<T> o = out_rows<T>(out, b.size(), "out");
+  const auto bm = rows3(b);
+  Eigen::Map<ShapeRows<T>> om(o.mutable_data(), b.size(), 3);
+  {
+    py::gil_scoped_release release;
+    kernel(bm, deltas, w, om);
+  }
+  return o;
+}
+
 template <typename T>
 void add_target(SparseDeltas<T>& D, py::handle base, py::handle target, double threshold, py::handle weights) {
   const auto b = shape_rows<T>(base, "base"), t = shape_rows<T>(target, "target");
@@ -131,16 +147,7 @@ their deltas, in ascending vertex order (CSR). Build with sparse_deltas() or add
   m.def(
       "blendshape_mix",
       [](py::handle base, const D& deltas, py::handle weights, py::handle out) {
-        const auto b = shape_rows<T>(base, "base");
-        const Vec<T> w = vector_of<T>(weights, "weights");
-        py::array_t<T> o = out_rows<T>(out, b.size(), "out");
-        const auto bm = rows3(b);
-        Eigen::Map<ShapeRows<T>> om(o.mutable_data(), b.size(), 3);
-        {
-          py::gil_scoped_release release;
-          marionette::blendshape_mix<T>(bm, deltas, w, om);
-        }
-        return o;
+        return mix<T>([](const auto&... a) { marionette::blendshape_mix<T>(a...); }, base, deltas, weights, out, "base");
       },
       py::arg("base"), py::arg("deltas"), py::arg("weights"), py::arg("out") = py::none(),
       R"doc(v* = base + sum_i w_i delta_i (the LERP blendshape formula), multithreaded, GIL released.
@@ -153,16 +160,8 @@ Returns the (V, 3) mixed positions.)doc");
   m.def(
       "blendshape_mix_normals",
       [](py::handle base_normals, const D& normal_deltas, py::handle weights, py::handle out) {
-        const auto b = shape_rows<T>(base_normals, "base_normals");
-        const Vec<T> w = vector_of<T>(weights, "weights");
-        py::array_t<T> o = out_rows<T>(out, b.size(), "out");
-        const auto bm = rows3(b);
-        Eigen::Map<ShapeRows<T>> om(o.mutable_data(), b.size(), 3);
-        {
-          py::gil_scoped_release release;
-          marionette::blendshape_mix_normals<T>(bm, normal_deltas, w, om);
-        }
-        return o;
+        return mix<T>([](const auto&... a) { marionette::blendshape_mix_normals<T>(a...); }, base_normals, normal_deltas, weights, out,
+                      "base_normals");
       },
       py::arg("base_normals"), py::arg("normal_deltas"), py::arg("weights"), py::arg("out") = py::none(),
       "Normals mixed as blendshape_mix (deltas of the targets' normals), then renormalised;\n"

@@ -75,6 +75,16 @@ def bound_attr(obj, d, suffix, width):
     return out if width == 1 else out.reshape(-1, width)
 
 
+def edge_rates(obj, d, rest, disp):
+    """Per mesh edge: how fast the displacement changes along it (|d disp| / |d rest|),
+    and whether its two vertices are bound to different cage faces."""
+    faces = bound_attr(obj, d, "_face", 1)
+    edges = np.array([e.vertices[:] for e in obj.data.edges])
+    rate = np.linalg.norm(disp[edges[:, 0]] - disp[edges[:, 1]], axis=1) / np.linalg.norm(
+        rest[edges[:, 0]] - rest[edges[:, 1]], axis=1)
+    return rate, faces[edges[:, 0]] != faces[edges[:, 1]]
+
+
 @pytest.mark.parametrize("mesh_name, cage_name, surface", [
     ("test_cage_sphere", "cage_cc", 'CATMULL_CLARK'), ("test_cage_sheet", "cage_cc", 'CATMULL_CLARK'),
     ("test_bezier_sheet", "cage_bezier", 'BEZIER')])
@@ -274,11 +284,7 @@ def test_no_seams_across_patch_boundaries(objects):
     set_cage_co(cage, smooth_noise(cage_co(cage), 0.25, 17))
     rest = rest_positions(obj)
     disp = evaluated_positions(obj) - rest
-    faces = bound_attr(obj, d, "_face", 1)
-    edges = np.array([e.vertices[:] for e in obj.data.edges])
-    rate = np.linalg.norm(disp[edges[:, 0]] - disp[edges[:, 1]], axis=1) / np.linalg.norm(
-        rest[edges[:, 0]] - rest[edges[:, 1]], axis=1)
-    crossing = faces[edges[:, 0]] != faces[edges[:, 1]]
+    rate, crossing = edge_rates(obj, d, rest, disp)
     assert crossing.sum() > 100
     assert rate[crossing].max() < 1.5 * rate[~crossing].max() + 1e-3
 
@@ -528,11 +534,7 @@ def test_no_seams_beyond_the_open_boundary(objects):
     set_cage_co(cage, smooth_noise(cage_co(cage), 0.25, 41))
     rest = rest_positions(obj)
     disp = evaluated_positions(obj) - rest
-    faces = bound_attr(obj, d, "_face", 1)
-    edges = np.array([e.vertices[:] for e in obj.data.edges])
-    rate = np.linalg.norm(disp[edges[:, 0]] - disp[edges[:, 1]], axis=1) / np.linalg.norm(
-        rest[edges[:, 0]] - rest[edges[:, 1]], axis=1)
-    crossing = faces[edges[:, 0]] != faces[edges[:, 1]]
+    rate, crossing = edge_rates(obj, d, rest, disp)
     assert crossing.sum() > 20
     assert rate[crossing].max() < 1.5 * rate[~crossing].max() + 1e-3, (rate[crossing].max(), rate[~crossing].max())
 
