@@ -286,3 +286,26 @@ def test_weights_are_reread_after_edits_but_not_for_key_changes(skin, monkeypatc
         o.data.update()
     assert np.abs(evaluated_positions(obj) - evaluated_positions(expected)).max() < 1e-5
     assert reads == [obj.data.name]
+
+
+def test_undo_and_redo_of_a_bind_keep_mesh_and_weights(open_fixture):
+    open_fixture("skin")
+    from marionette.stack.inputs import weight_table
+    obj, rig = bpy.data.objects["test_skin_arm"], bpy.data.objects["skin_rig"]
+    bpy.context.scene.frame_set(10)
+    rest, table = rest_positions(obj), weight_table(obj.data)
+    bpy.ops.ed.undo_push(message="before bind")
+    make_active(obj)
+    assert bpy.ops.marionette.skin_add(armature=rig.name) == {'FINISHED'}
+    bound = evaluated_positions(obj)
+    assert np.abs(bound - rest).max() > 0.05
+    bpy.ops.ed.undo_push(message="bound")
+    bpy.ops.ed.undo()
+    obj = bpy.data.objects["test_skin_arm"]
+    assert len(obj.marionette.deformers) == 0
+    assert np.array_equal(evaluated_positions(obj), rest) and np.array_equal(rest_positions(obj), rest)
+    assert all(np.array_equal(a, b) for a, b in zip(weight_table(obj.data), table))
+    bpy.ops.ed.redo()
+    obj = bpy.data.objects["test_skin_arm"]
+    assert len(obj.marionette.deformers) == 1
+    assert np.abs(evaluated_positions(obj) - bound).max() < 1e-6
