@@ -22,6 +22,7 @@ What is not continuous is the closest point itself across a medial axis
 (e.g. over the opening of an open cage): bind meshes that lie on one side of
 the surface, as with Blender's Surface Deform.
 """
+from ..stack.evaluate import memo
 from ..stack.kinds import DeformerKind
 from . import binding, topology
 from .settings import MarionetteCageSettings
@@ -44,11 +45,15 @@ class CageKind(DeformerKind):
             return "%s: the cage can't be the deformed mesh itself" % deformer.name
         return binding.problem(obj, deformer)
 
+    def cage_positions(self, obj, deformer):
+        """The evaluated cage in mesh space, read once per evaluation."""
+        return memo(obj, deformer, lambda: binding.cage_positions(obj, deformer.control))
+
     def signature(self, obj, deformer):
         s = self.settings(deformer)
         record = binding.info(obj, s)
         try:
-            cage = binding.cage_positions(obj, deformer.control).tobytes()
+            cage = self.cage_positions(obj, deformer).tobytes()
         except topology.TopologyError as ex:
             cage = str(ex)  # deform() reports it
         return (s.binding, int(record["generation"]), topology.crease_key(*topology.creases(deformer.control.data)),
@@ -57,7 +62,7 @@ class CageKind(DeformerKind):
     def deform(self, obj, deformer, positions, out):
         try:
             st = binding.state(obj, deformer)
-            controls = topology.controls(binding.cage_positions(obj, deformer.control), st.patches)
+            controls = topology.controls(self.cage_positions(obj, deformer), st.patches)
         except topology.TopologyError as ex:
             raise ValueError(str(ex)) from None
         st.deform(controls, positions, out)
