@@ -105,12 +105,7 @@ class MARIONETTE_OT_cage_add(bpy.types.Operator):
 
 def _active_cage_deformer(context):
     obj = context.active_object
-    if obj is None or obj.type != 'MESH':
-        return obj, None
-    stack = obj.marionette
-    if 0 <= stack.active_index < len(stack.deformers) and stack.deformers[stack.active_index].kind == 'CAGE':
-        return obj, stack.deformers[stack.active_index]
-    return obj, None
+    return obj, stack_ops.active_deformer(obj, 'CAGE')
 
 
 class MARIONETTE_OT_cage_rebind(bpy.types.Operator):

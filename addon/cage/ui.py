@@ -1,6 +1,7 @@
 """Sidebar sub-panel: bind the active mesh to a selected cage, polygonise a cage."""
 import bpy
 
+from ..stack import stack_ops
 from ..ui import SubPanel
 
 
@@ -21,8 +22,7 @@ class MARIONETTE_PT_cage(SubPanel, bpy.types.Panel):
             col.label(text="Select the cage, then the mesh (active)", icon='INFO')
         col.separator()
         col.operator("marionette.cage_to_mesh", icon='MESH_GRID').level = 8
-        stack = obj.marionette
-        if 0 <= stack.active_index < len(stack.deformers) and stack.deformers[stack.active_index].kind == 'CAGE':
+        if stack_ops.active_deformer(obj, 'CAGE') is not None:
             col.operator("marionette.cage_rebind", icon='FILE_REFRESH')
 
 

@@ -9,11 +9,7 @@ from .settings import CHANNELS, METHODS
 
 def _active_skin(context):
     obj = context.active_object
-    if obj is None or obj.type != 'MESH' or not obj.marionette.deformers:
-        return obj, None
-    stack = obj.marionette
-    d = stack.deformers[min(stack.active_index, len(stack.deformers) - 1)]
-    return obj, (d if d.kind == 'SKIN' else None)
+    return obj, stack_ops.active_deformer(obj, 'SKIN')
 
 
 class MARIONETTE_OT_skin_add(bpy.types.Operator):

@@ -12,6 +12,16 @@ def unique_name(obj, base):
     return "%s.%03d" % (base, i)
 
 
+def active_deformer(obj, kind):
+    """obj's active deformer when it is of `kind` (its kind's operators act on it), else None."""
+    if obj is None or obj.type != 'MESH':
+        return None
+    stack = obj.marionette
+    if 0 <= stack.active_index < len(stack.deformers) and stack.deformers[stack.active_index].kind == kind:
+        return stack.deformers[stack.active_index]
+    return None
+
+
 def add_deformer(obj, kind, name, control=None):
     """Append a deformer of `kind` to obj's stack and make it active."""
     stack = obj.marionette
