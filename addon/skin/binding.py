@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import native
 from ..stack.evaluate import inputs_of
+from ..stack.inputs import table_rows
 from ..stack.evaluation_context import evaluated
 
 
@@ -94,7 +95,7 @@ def influences(obj, deformer, names):
     offsets, groups, weights = table
     bones = bone_of_group[groups] if len(groups) else groups
     keep = bones >= 0
-    rows = np.repeat(np.arange(len(offsets) - 1, dtype=np.int32), np.diff(offsets))[keep]
+    rows = table_rows(table)[keep]
     kept_offsets = np.zeros_like(offsets)
     np.cumsum(np.bincount(rows, minlength=len(offsets) - 1), out=kept_offsets[1:])
     result = native.skin_influences(kept_offsets, bones[keep], weights[keep], max(len(names), 1), normalize=True)

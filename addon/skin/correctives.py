@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.inputs import key_positions
 
@@ -50,10 +51,16 @@ def check(obj, deformer, settings):
     return None
 
 
-def signature(armature_obj, settings):
+def betas(obj, deformer):
+    """Every corrective's beta, computed once per evaluation."""
+    return memo(obj, deformer, lambda: [beta(deformer.control, c) for c in deformer.skin.correctives], "betas")
+
+
+def signature(obj, deformer):
     """The correctives' betas (the pose matrices already cover the angles'
     source, but a changed range or key must re-evaluate too)."""
-    return tuple((c.shape_key, c.bone, c.channel, beta(armature_obj, c)) for c in settings.correctives)
+    return tuple((c.shape_key, c.bone, c.channel, b)
+                 for c, b in zip(deformer.skin.correctives, betas(obj, deformer)))
 
 
 def delta(obj, name):
@@ -65,11 +72,10 @@ def delta(obj, name):
     return cached
 
 
-def apply(obj, armature_obj, settings, positions):
+def apply(obj, deformer, positions):
     """positions plus every corrective's beta * delta (positions itself when none is on)."""
     out = positions
-    for c in settings.correctives:
-        b = beta(armature_obj, c)
+    for c, b in zip(deformer.skin.correctives, betas(obj, deformer)):
         if b > 0.0:
             out = out + np.float32(b) * delta(obj, c.shape_key)
     return out

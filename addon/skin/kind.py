@@ -55,7 +55,7 @@ class SkinKind(DeformerKind):
     def signature(self, obj, deformer):
         s = self.settings(deformer)
         return (self.pose(obj, deformer)[1].tobytes(), s.method, s.blend_vertex_group,
-                correctives.signature(deformer.control, s))
+                correctives.signature(obj, deformer))
 
     def matrices(self, obj, deformer):
         names, pose = self.pose(obj, deformer)
@@ -65,7 +65,7 @@ class SkinKind(DeformerKind):
         s = self.settings(deformer)
         names, skin = self.matrices(obj, deformer)
         table = binding.influences(obj, deformer, names)
-        source = correctives.apply(obj, deformer.control, s, positions)
+        source = correctives.apply(obj, deformer, positions)
         if s.method == 'LBS':
             native.lbs(source, skin, table, out=out)
         elif s.method == 'DQS':

@@ -42,13 +42,18 @@ def weight_table(mesh):
     return offsets, np.array(groups, dtype=np.int32), np.array(weights, dtype=np.float32)
 
 
+def table_rows(table):
+    """(#I,) int32: the vertex each entry of a weight_table belongs to."""
+    offsets = table[0]
+    return np.repeat(np.arange(len(offsets) - 1, dtype=np.int32), np.diff(offsets))
+
+
 def group_weights(table, index, count):
     """Per-vertex weights (float32, #V) of vertex group `index` from a weight_table."""
-    offsets, groups, weights = table
+    groups, weights = table[1], table[2]
     out = np.zeros(count, dtype=np.float32)
     hit = groups == index
-    rows = np.repeat(np.arange(count, dtype=np.int32), np.diff(offsets))
-    out[rows[hit]] = weights[hit]
+    out[table_rows(table)[hit]] = weights[hit]
     return out
 
 
