@@ -18,13 +18,14 @@ set(BLENDER_EXECUTABLE blender CACHE STRING "Blender used by the Blender test su
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(OpenSubdivCPU 3.5 REQUIRED)  # see cmake/FindOpenSubdivCPU.cmake
-find_package(OpenMP REQUIRED)
+# Threads come from TBB, the pool Blender itself runs on (see native/include/marionette/parallel.h).
+find_package(TBB REQUIRED)
 
 # --- the native library -----------------------------------------------------
 file(GLOB_RECURSE MARIONETTE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/native/src/*.cpp)
 add_library(marionette STATIC ${MARIONETTE_SOURCES})
 target_include_directories(marionette PUBLIC ${PROJECT_SOURCE_DIR}/native/include)
-target_link_libraries(marionette PUBLIC Eigen3::Eigen OpenSubdiv::osdCPU OpenMP::OpenMP_CXX)
+target_link_libraries(marionette PUBLIC Eigen3::Eigen OpenSubdiv::osdCPU TBB::tbb)
 target_compile_options(marionette PRIVATE -Wall -Wextra)
 target_compile_definitions(marionette PUBLIC MARIONETTE_VERSION="${PROJECT_VERSION}")
 

@@ -25,11 +25,6 @@ def load():
     package = __name__.rpartition(".")[0]
     here = os.path.dirname(os.path.abspath(__file__))
     python = "%d.%d" % sys.version_info[:2]
-    # OpenMP threads that spin after each kernel steal the cores Blender's own
-    # (TBB) threads need for the depsgraph evaluation that follows: measured
-    # here, a 10k-vertex FFD took 18 ms with spinning threads and 4 ms without.
-    # libgomp reads this once, when the module loads it; a user's value wins.
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     try:
         native = importlib.import_module(package + ".native")
     except ImportError as ex:

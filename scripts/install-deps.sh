@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake make zip
   blender python3-dev python3-numpy python3-pytest python3-scipy
-  libeigen3-dev pybind11-dev libosd-dev
+  libeigen3-dev pybind11-dev libosd-dev libtbb-dev
   libgtest-dev libbenchmark-dev
 )
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -71,9 +72,9 @@ void mix(const Eigen::Ref<const ShapeRows<T>>& base, const SparseDeltas<T>& D,
   const T* b = base.data();
   T* o = out.data();
   const Eigen::Index bs = base.outerStride(), os = out.outerStride();
-#pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelVertices)
-  for (Eigen::Index r = 0; r < ranges; ++r)
+  parallel_for(ranges, (kParallelVertices + kRange - 1) / kRange, [&](Eigen::Index r) {
     mix_range<T, Normalize>(b, bs, D, w.data(), o, os, r * kRange, std::min(n, (r + 1) * kRange));
+  }, 1);
 }
 
 }  // namespace

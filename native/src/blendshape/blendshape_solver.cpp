@@ -1,13 +1,12 @@
 #include "marionette/blendshape/blendshape_solver.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -55,7 +54,7 @@ BlendshapeSolver::BlendshapeSolver(const Eigen::Ref<const RowMatrix>& B, const E
   B_ = B;
   lo_ = lo;
   hi_ = hi;
-  // The #M #K^2 part, once per problem (Eigen's blocked, OpenMP-parallel product).
+  // The #M #K^2 part, once per problem (Eigen's blocked product).
   BtB_ = Eigen::MatrixXd::Zero(K, K);
   BtB_.selfadjointView<Eigen::Lower>().rankUpdate(B_.transpose());
   BtB_ = BtB_.selfadjointView<Eigen::Lower>();
@@ -74,14 +73,13 @@ BlendshapeSolver::BlendshapeSolver(const Eigen::Ref<const RowMatrix>& B, const E
 Eigen::VectorXd BlendshapeSolver::transpose_times(const Eigen::Ref<const Eigen::VectorXd>& d) const {
   const Eigen::Index m = B_.rows(), K = B_.cols();
   if (m * K < (1 << 20)) return B_.transpose() * d;
-  // B is row-major: each thread sums the rows of its own block.
-  Eigen::MatrixXd parts = Eigen::MatrixXd::Zero(K, omp_get_max_threads());
-#pragma omp parallel
-  {
-    const Eigen::Index t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const Eigen::Index a = m * t / nt, b = m * (t + 1) / nt;
+  // B is row-major: each of a few blocks of rows is summed on its own, then the blocks are added.
+  constexpr Eigen::Index blocks = 8;
+  Eigen::MatrixXd parts = Eigen::MatrixXd::Zero(K, blocks);
+  parallel_for(blocks, 2, [&](Eigen::Index t) {
+    const Eigen::Index a = m * t / blocks, b = m * (t + 1) / blocks;
     parts.col(t).noalias() = B_.middleRows(a, b - a).transpose() * d.segment(a, b - a);
-  }
+  }, 1);
   return parts.rowwise().sum();
 }
 

@@ -14,6 +14,7 @@
 
 #include "marionette/math/bernstein.h"
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -95,14 +96,12 @@ void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<
   const T* v = V.data();
   T* o = out.data();
   // Below ~32k vertices one core finishes in well under a millisecond, and
-  // waking a second thread inside Blender (whose TBB workers share the cores)
-  // cost more than it saved: 10k vertices took 4-18 ms threaded, 0.4 ms not.
+  // waking a second thread cost more than it saved (measured inside Blender).
   constexpr Eigen::Index parallel_min = 32768;
-#pragma omp parallel for schedule(static) if (n >= parallel_min)
-  for (Eigen::Index c = 0; c < chunks; ++c) {
+  parallel_for(chunks, (parallel_min + chunk - 1) / chunk, [&](Eigen::Index c) {
     const Eigen::Index first = c * chunk;
     range(L, v + first * vs, vs, o + first * os, os, std::min(chunk, n - first));
-  }
+  }, 1);
 }
 
 void validate(Eigen::Index rows, Eigen::Index out_rows, const Eigen::Matrix4d& M,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -58,11 +59,9 @@ SkinInfluences skin_influences(const Eigen::Ref<const Eigen::VectorXi>& offsets,
   out.bones_.resize(out.offsets_[n]);
   out.weights_.resize(out.offsets_[n]);
   // Pass 2: copy, sort by decreasing weight (stable) and normalise.
-#pragma omp parallel if (n > 4096)
-  {
+  parallel_chunks(n, 4096, [&](Eigen::Index first, Eigen::Index last) {
     std::vector<std::pair<float, int>> row;
-#pragma omp for schedule(static)
-    for (Eigen::Index v = 0; v < n; ++v) {
+    for (Eigen::Index v = first; v < last; ++v) {
       row.clear();
       double total = 0;
       for (int i = offsets[v]; i < offsets[v + 1]; ++i)
@@ -77,7 +76,7 @@ SkinInfluences skin_influences(const Eigen::Ref<const Eigen::VectorXi>& offsets,
         out.bones_[out.offsets_[v] + k] = row[k].second;
       }
     }
-  }
+  });
   return out;
 }
 

@@ -1,12 +1,14 @@
 #include "skin_kernel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 #include "marionette/math/quaternion.h"
 #include "marionette/math/rotation_types.h"
 
@@ -175,21 +177,16 @@ template <typename T, int Mode>
 void run(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eigen::Index n, bool normals, bool stretch) {
   auto range = normals ? (stretch ? &skin_range<T, Mode, true, true> : &skin_range<T, Mode, true, false>)
                        : (stretch ? &skin_range<T, Mode, false, true> : &skin_range<T, Mode, false, false>);
-  const Eigen::Index chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(dynamic) if (n >= kParallelMin)
-  for (Eigen::Index c = 0; c < chunks; ++c) range(B, W, io, c * kChunk, std::min(n, (c + 1) * kChunk));
+  parallel_chunks(n, kParallelMin, [&](Eigen::Index a, Eigen::Index b) { range(B, W, io, a, b); }, kChunk);
 }
 
 template <typename T>
 bool all_finite(const Eigen::Ref<const SkinRows<T>>& X) {
-  const Eigen::Index chunks = (X.rows() + 16 * kChunk - 1) / (16 * kChunk);
-  bool ok = true;
-#pragma omp parallel for schedule(static) reduction(&& : ok) if (X.rows() >= kParallelMin)
-  for (Eigen::Index c = 0; c < chunks; ++c) {
-    const Eigen::Index first = c * 16 * kChunk;
-    ok = ok && X.middleRows(first, std::min(16 * kChunk, X.rows() - first)).allFinite();
-  }
-  return ok;
+  std::atomic<bool> ok{true};
+  parallel_chunks(X.rows(), kParallelMin, [&](Eigen::Index a, Eigen::Index b) {
+    if (ok.load(std::memory_order_relaxed) && !X.middleRows(a, b - a).allFinite()) ok.store(false);
+  }, 16 * kChunk);
+  return ok.load();
 }
 
 // Rows [data, data + (rows - 1) stride + 3) of a #rows by 3 array, as addresses.

@@ -8,6 +8,7 @@
 #include "marionette/error.h"
 #include "marionette/math/bernstein.h"
 #include "marionette/math/curve_types.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -77,8 +78,7 @@ void evaluate(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
   const bool derivatives = Du != nullptr;
   const Tolerances<T> tol(m, n, control.rowwise().norm().maxCoeff());
 
-#pragma omp parallel for schedule(static) if (count > 2048)
-  for (Eigen::Index p = 0; p < count; ++p) {
+  parallel_for(count, 2048, [&](Eigen::Index p) {
     const T u = UV(p, 0), v = UV(p, 1);
     T bu[bezier_max_degree + 1], dbu[bezier_max_degree + 1];
     T bv[bezier_max_degree + 1], dbv[bezier_max_degree + 1];
@@ -107,7 +107,7 @@ void evaluate(const Eigen::Ref<const PatchPoints<T>>& control, int m, int n,
       Duv->row(p) = duv;
       N->row(p) = unit_normal<T>(du, dv, duv, u, v, tol);
     }
-  }
+  });
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "marionette/error.h"
 #include "marionette/math/curve_types.h"
+#include "marionette/parallel.h"
 
 namespace marionette::curve_detail {
 
@@ -85,11 +86,10 @@ inline void blend(const T* w, Index count, const Eigen::Ref<const CurveRows<T>>&
   }
 }
 
-// Run body(i) for i in [0, n), on OpenMP threads when n is large enough to pay.
+// Run body(i) for i in [0, n), on several cores when n is large enough to pay.
 template <typename F>
 void parallel_for(Index n, F&& body) {
-#pragma omp parallel for schedule(static) if (n >= 65536)
-  for (Index i = 0; i < n; ++i) body(i);
+  marionette::parallel_for(n, 65536, body);
 }
 
 // Solves the tridiagonal system a_i x_(i-1) + b_i x_i + c_i x_(i+1) = r_i

@@ -6,6 +6,7 @@
 
 #include "marionette/error.h"
 #include "marionette/math/slerp.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 namespace {
@@ -116,13 +117,12 @@ template <typename T>
 void QuaternionSpline<T>::evaluate(const Eigen::Ref<const Times>& t, Eigen::Ref<Quaternions> Q) const {
   require(Q.rows() == t.size(), "QuaternionSpline::evaluate: output has the wrong number of rows");
   require(t.allFinite(), "QuaternionSpline: t contains NaN or infinite values");
-#pragma omp parallel for schedule(static) if (t.size() > 4096)
-  for (Eigen::Index n = 0; n < t.size(); ++n) {
+  parallel_for(t.size(), 4096, [&](Eigen::Index n) {
     T s = T(0);
     const Eigen::Index k = locate(t(n), s);
     const Eigen::Quaternion<T> q = point(segments_[k], s, nullptr);
     Q.row(n) << q.w(), q.x(), q.y(), q.z();
-  }
+  });
 }
 
 template <typename T>
@@ -130,18 +130,17 @@ void QuaternionSpline<T>::angular_velocity(const Eigen::Ref<const Times>& t, Eig
   require(W.rows() == t.size(), "QuaternionSpline::angular_velocity: output has the wrong number of rows");
   require(t.allFinite(), "QuaternionSpline: t contains NaN or infinite values");
   const T first = times_(0), last = times_(times_.size() - 1);
-#pragma omp parallel for schedule(static) if (t.size() > 4096)
-  for (Eigen::Index n = 0; n < t.size(); ++n) {
+  parallel_for(t.size(), 4096, [&](Eigen::Index n) {
     if (t(n) < first || t(n) > last) {  // the held end keys
       W.row(n).setZero();
-      continue;
+      return;
     }
     T s = T(0);
     const Eigen::Index k = locate(t(n), s);
     Vector3<T> rate;
     point(segments_[k], s, &rate);
     W.row(n) = (rate * (T(2) / (times_(k + 1) - times_(k)))).transpose();
-  }
+  });
 }
 
 template class QuaternionSpline<float>;

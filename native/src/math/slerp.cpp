@@ -1,9 +1,11 @@
 #include "marionette/math/slerp.h"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 
@@ -40,14 +42,13 @@ void slerp(const Eigen::Ref<const QuaternionRows<T>>& A, const Eigen::Ref<const 
   const T small = std::sqrt(std::numeric_limits<T>::epsilon());
   const T tolerance = T(unit_quaternion_tolerance);
   const bool a1 = A.rows() == 1, b1 = B.rows() == 1, u1 = U.rows() == 1;
-  bool rejected = false;  // the unit test is fused into the loop; the message comes after it
-#pragma omp parallel for schedule(static) reduction(|| : rejected) if (n > 8192)
-  for (Eigen::Index i = 0; i < n; ++i) {
+  std::atomic<bool> rejected{false};  // the unit test is fused into the loop; the message comes after it
+  parallel_for(n, 8192, [&](Eigen::Index i) {
     Eigen::Matrix<T, 1, 4> a = A.row(a1 ? 0 : i), b = B.row(b1 ? 0 : i);
     const T la = a.norm(), lb = b.norm();
     if (!(std::abs(la - T(1)) <= tolerance && std::abs(lb - T(1)) <= tolerance)) {  // also NaN
-      rejected = true;
-      continue;
+      rejected.store(true, std::memory_order_relaxed);
+      return;
     }
     a /= la;
     b /= lb;
@@ -63,8 +64,8 @@ void slerp(const Eigen::Ref<const QuaternionRows<T>>& A, const Eigen::Ref<const 
       wa = std::cos(u * omega) - cos_omega * wb;  // sin((1-u) W) / sin W
     }
     Q.row(i) = wa * a + wb * b;
-  }
-  if (rejected) {
+  });
+  if (rejected.load()) {
     require_unit_quaternions<T>(A, "slerp: a");
     require_unit_quaternions<T>(B, "slerp: b");
     throw invalid_input("slerp: a or b is not a unit quaternion");  // a borderline norm, rounded apart

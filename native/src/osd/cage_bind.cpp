@@ -10,6 +10,7 @@
 #include <queue>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette::osd {
 
@@ -93,9 +94,8 @@ CageLocator::CageLocator(const CageSurface& surface, const CageBindOptions& opti
   pad_.assign(size_t(nf), 0.0);
   lo_.resize(size_t(nf));
   hi_.resize(size_t(nf));
-#pragma omp parallel for schedule(static)
-  for (int f = 0; f < nf; ++f) {
-    const Eigen::Index base = Eigen::Index(f) * s * s;
+  parallel_for(nf, 2, [&](Eigen::Index f) {
+    const Eigen::Index base = f * s * s;
     for (int i = 0; i < s; ++i)
       for (int j = 0; j < s; ++j) {
         Eigen::Vector3d P, Du, Dv;
@@ -119,7 +119,7 @@ CageLocator::CageLocator(const CageSurface& surface, const CageBindOptions& opti
     const auto block = samples_.middleRows(base, s * s);
     lo_[size_t(f)] = block.colwise().minCoeff().transpose().array() - pad;
     hi_[size_t(f)] = block.colwise().maxCoeff().transpose().array() + pad;
-  }
+  }, 1);
   order_.resize(size_t(nf));
   std::iota(order_.begin(), order_.end(), 0);
   nodes_.reserve(size_t(2 * nf));
@@ -205,12 +205,11 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
   out.uv.resize(n, 2);
   out.offsets.resize(n, 3);
   out.distances.resize(n);
-  constexpr Eigen::Index chunk = 256;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (Eigen::Index c = 0; c < n; c += chunk) {
+  // Chunks of 256 vertices: neighbours warm-start each other's search.
+  parallel_chunks(n, 2, [&](Eigen::Index first, Eigen::Index last) {
     int f = -1;  // no warm start for a chunk's first vertex
     double u = 0.5, v = 0.5;
-    for (Eigen::Index i = c; i < std::min(n, c + chunk); ++i) {
+    for (Eigen::Index i = first; i < last; ++i) {
       const Eigen::Vector3d p = vertices.row(i).transpose();
       out.distances[i] = std::sqrt(closest(p, f, u, v));
       double au = u, av = v;
@@ -218,7 +217,7 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
       out.faces[i] = f;
       out.uv.row(i) << au, av;
     }
-  }
+  }, 256);
   return out;
 }
 

@@ -3,10 +3,14 @@
 #include <string>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette::osd {
 
 namespace {
+
+// Serial below 32k points: thread start-up costs more than it saves inside Blender.
+constexpr Eigen::Index kParallelMin = 32768;
 
 void check(const CageSurface& surface, const CageBinding& binding, const std::vector<SurfaceFamily::PatchRef>& refs,
            Eigen::Index rows) {
@@ -27,9 +31,7 @@ void for_each_point(const CageSurface& surface, const CageBinding& binding,
   const Eigen::Index n = binding.faces.size();
   const SurfaceFamily& family = surface.family();
   const Points& q = surface.patch_points();
-// Serial below 32k points: thread start-up costs more than it saves inside Blender.
-#pragma omp parallel for schedule(static) if (n > 32768)
-  for (Eigen::Index i = 0; i < n; ++i) {
+  parallel_for(n, kParallelMin, [&](Eigen::Index i) {
     const int f = binding.faces[i];
     const double u = binding.uv(i, 0), v = binding.uv(i, 1);
     PatchBasis b;
@@ -45,7 +47,7 @@ void for_each_point(const CageSurface& surface, const CageBinding& binding,
       Dv += b.wDv[k] * c;
     }
     fn(i, (P + offset_frame(Du, Dv) * binding.offsets.row(i).transpose()).eval());
-  }
+  });
 }
 
 }  // namespace
@@ -57,9 +59,9 @@ void cage_prepare(const SurfaceFamily& family, const CageBinding& binding,
   for (Eigen::Index i = 0; i < n; ++i)
     require(binding.faces[i] >= 0 && binding.faces[i] < family.num_faces(), "cage prepare: binding is for another cage");
   refs.resize(size_t(n));
-// Serial below 32k points: thread start-up costs more than it saves inside Blender.
-#pragma omp parallel for schedule(static) if (n > 32768)
-  for (Eigen::Index i = 0; i < n; ++i) refs[size_t(i)] = family.locate(binding.faces[i], binding.uv(i, 0), binding.uv(i, 1));
+  parallel_for(n, kParallelMin, [&](Eigen::Index i) {
+    refs[size_t(i)] = family.locate(binding.faces[i], binding.uv(i, 0), binding.uv(i, 1));
+  });
 }
 
 void cage_deform(const CageSurface& surface, const CageBinding& binding,

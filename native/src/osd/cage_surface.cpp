@@ -6,6 +6,7 @@
 #include <string>
 
 #include "marionette/error.h"
+#include "marionette/parallel.h"
 
 namespace marionette::osd {
 
@@ -86,14 +87,13 @@ void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const
   P.resize(n, 3);
   Du.resize(n, 3);
   Dv.resize(n, 3);
-#pragma omp parallel for schedule(static) if (n > 32768)
-  for (Eigen::Index i = 0; i < n; ++i) {
+  parallel_for(n, 32768, [&](Eigen::Index i) {
     Eigen::Vector3d p, du, dv;
     evaluate(faces[i], UV(i, 0), UV(i, 1), p, du, dv);
     P.row(i) = p;
     Du.row(i) = du;
     Dv.row(i) = dv;
-  }
+  });
 }
 
 }  // namespace marionette::osd

@@ -7,7 +7,7 @@
 // renormalised: n* = m / |m|, m = n_base + sum_i w_i (n_i - n_base), falling back
 // to n_base where m vanishes. Accumulation runs in T, in target order (as
 // Blender's shape-key evaluation does), over vertex ranges of a few thousand rows
-// that stay in cache; ranges are spread over threads (OpenMP) for large meshes.
+// that stay in cache; ranges are spread over threads (TBB) for large meshes.
 // Targets with weight 0 cost nothing. For positions `out` may be `base` itself
 // (in place); for normals it may not (base normals are the fallback).
 #include <Eigen/Core>

@@ -34,7 +34,7 @@
 //
 // Float32 positions run in float32 when every degree is <= 7 (the hot path) and
 // in float64 otherwise; float64 positions always run in float64. Multithreaded
-// with OpenMP. `out` may be `V` itself (in-place), but must not overlap it otherwise.
+// (marionette/parallel.h). `out` may be `V` itself (in-place), but must not overlap it otherwise.
 #include <Eigen/Core>
 
 namespace marionette {

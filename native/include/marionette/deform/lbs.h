@@ -17,7 +17,7 @@
 // cof(A) n vanishes (a collapsed blend) the input normal is returned.
 //
 // float32 positions run in float32 (per-bone data rounded to float once per
-// call), float64 in float64. Multithreaded with OpenMP. U may be V itself and NU
+// call), float64 in float64. Multithreaded (marionette/parallel.h). U may be V itself and NU
 // may be N itself (in place); no other overlap between the arrays is allowed.
 #include <Eigen/Core>
 

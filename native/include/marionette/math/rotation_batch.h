@@ -1,7 +1,7 @@
 #pragma once
 // The loop behind every batch rotation kernel: fixed-size views of the rows of
-// a batch, a parallel for that remembers the first invalid item (exceptions
-// cannot leave an OpenMP region), and the validate-compute-store pattern.
+// a batch, a parallel for that remembers the first invalid item (the kernel
+// reports it after the loop), and the validate-compute-store pattern.
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <string>
 
 #include "marionette/math/rotation_checks.h"
+#include "marionette/parallel.h"
 #include "marionette/math/rotation_types.h"
 
 namespace marionette {
@@ -21,18 +22,13 @@ constexpr std::ptrdiff_t rotation_parallel_threshold = 100000;
 // Run item(n) for n in [0, count), in parallel when count * items_each (the
 // rotations item(n) handles) is large. item returns false for invalid input and
 // must not throw. Returns the first invalid n, or -1.
-// Dynamic scheduling in grains of ~4096 rotations: a thread that the OS
-// preempts (other processes, Blender's own threads) leaves its remaining grains
-// to the others instead of holding up the whole batch.
+// Grains of ~4096 rotations: a thread that the OS preempts (other processes,
+// Blender's own threads) leaves its remaining grains to the others.
 template <typename F>
 std::ptrdiff_t for_each_rotation(std::ptrdiff_t count, F&& item, std::ptrdiff_t items_each = 1) {
-  std::ptrdiff_t first_bad = count;
-  const int grain = int(std::max<std::ptrdiff_t>(1, 4096 / items_each));
-#pragma omp parallel for schedule(dynamic, grain) reduction(min : first_bad) \
-    if (count * items_each > rotation_parallel_threshold)
-  for (std::ptrdiff_t n = 0; n < count; ++n)
-    if (!item(n) && n < first_bad) first_bad = n;
-  return first_bad == count ? -1 : first_bad;
+  const std::ptrdiff_t each = std::max<std::ptrdiff_t>(1, items_each);
+  return parallel_first_failure(count, rotation_parallel_threshold / each + 1, item,
+                                std::max<std::ptrdiff_t>(1, 4096 / each));
 }
 
 // Row n of a batch as a fixed-size Rows x Cols map (row-major; a vector when Cols == 1).

@@ -39,7 +39,7 @@ class CageLocator {
   //   surface  the cage surface at its rest pose (copied)
   CageLocator(const CageSurface& surface, const CageBindOptions& options = {});
   //   vertices  #V by 3 mesh rest positions (finite)
-  // Returns the binding; OpenMP-parallel over vertices.
+  // Returns the binding; parallel over vertices.
   CageBinding bind(const Eigen::Ref<const Points>& vertices) const;
 
  private:

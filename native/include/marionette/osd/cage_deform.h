@@ -8,7 +8,7 @@
 // keeps only (face, u, v, offset) per vertex (28 bytes), plus, once prepared,
 // the patch each point lies in (12 bytes) so no frame searches the patch map
 // again, rather than a full limit stencil (~60 weights): million-vertex meshes
-// stay small. OpenMP-parallel over vertices.
+// stay small. Parallel over vertices (marionette/parallel.h).
 #include <vector>
 
 #include "marionette/osd/cage_bind.h"
