@@ -141,6 +141,10 @@ class BlendshapeKind(DeformerKind):
     def removed(self, obj, deformer):
         release_pin(obj)
 
+    def prepare(self, obj, deformer, graph, time):
+        from . import predict
+        return predict.prepare(obj, graph, time)
+
     def check(self, obj, deformer):
         key = obj.data.shape_keys
         if key is None or len(key.key_blocks) < 2:

@@ -6,15 +6,29 @@ triggers another depsgraph update; the guard and the per-object signature
 stop that loop, so nothing evaluates when nothing changed. Our writes never
 touch the deformed object's own mesh, so any update of that mesh is the
 user's: its rest positions or weights may have changed.
+
+Evaluating after Blender (the post handlers) costs Blender a second
+evaluation of the object, since the new offsets arrive after its first. So
+before a frame change or an update (the pre handlers) every object whose
+deformers can all tell what Blender's evaluation will give them
+(kind.prepare) is evaluated first, and Blender evaluates it once. The post
+handlers still run and find the signature unchanged, or, when a guess was
+wrong, evaluate again: the result never depends on the guess. Renders
+evaluate after Blender only (their depsgraph isn't reachable before).
 """
 import bpy
+import numpy as np
 from bpy.app.handlers import persistent
 
 from .. import app_handlers
-from . import evaluate, evaluation_context
+from . import evaluate, evaluation_context, kinds
 
 _busy = False
 _modes = {}  # object name -> mode at the last update, to see Edit Mode exits
+_rendering = [False]
+stats = {"prepared": 0}
+# Object properties whose animation would change a stack's result during an evaluation.
+_STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
 
 
 def _stack_objects(scene):
@@ -53,6 +67,54 @@ def _evaluate_scene(scene, updated_meshes, force):
         evaluate.evaluate(obj, force=force)
 
 
+def _animates_stack(obj):
+    adt = obj.animation_data
+    if adt is None:
+        return False
+    if len(adt.drivers) or len(adt.nla_tracks):
+        return True  # not worth predicting
+    return adt.action is not None and any(fc.data_path.startswith(_STACK_PATHS) for fc in adt.action.fcurves)
+
+
+def _prepare(scene, graph, time):
+    """Evaluate, before Blender evaluates graph, the stacks whose every deformer
+    can tell what that evaluation gives it (see the module's doc)."""
+    global _busy
+    if _busy or _rendering[0] or graph is None:
+        return
+    _busy = True
+    try:
+        with evaluation_context.using(graph):
+            for obj in _stack_objects(scene):
+                # Mode changes and first sightings are the post handler's (it forgets caches).
+                if obj.mode == 'EDIT' or _modes.get(obj.name) != obj.mode or obj.marionette.baked:
+                    continue
+                active = [d for d in obj.marionette.deformers if d.enabled and d.strength > 0.0]
+                if not active or _animates_stack(obj):
+                    continue
+                if all(kinds.get(d.kind).prepare(obj, d, graph, time) for d in active):
+                    stats["prepared"] += 1
+                    evaluate.evaluate(obj)
+    finally:
+        _busy = False
+
+
+def _scene_time(scene):
+    """The time Blender evaluates scene's current frame at (BKE_scene_ctime_get), in float32 as it does."""
+    f32 = np.float32
+    r = scene.render
+    return float((f32(scene.frame_current) + f32(scene.frame_subframe)) * (f32(r.frame_map_new) / f32(r.frame_map_old)))
+
+
+def _scene_graph(scene):
+    """The depsgraph scene is about to evaluate (the context's view layer); the
+    pre handlers aren't given it."""
+    context = bpy.context
+    if context.scene != scene or context.view_layer is None:
+        return None
+    return context.view_layer.depsgraph
+
+
 def request(obj):
     """Re-evaluate obj now (a setting changed); safe from property callbacks."""
     if obj is None or _busy or not evaluate.has_stack(obj):
@@ -73,6 +135,26 @@ def on_frame_change(scene, depsgraph=None):
 
 
 @persistent
+def on_frame_change_pre(scene, _depsgraph=None):
+    _prepare(scene, _scene_graph(scene), _scene_time(scene))
+
+
+@persistent
+def on_depsgraph_update_pre(scene, depsgraph=None):
+    _prepare(scene, depsgraph or _scene_graph(scene), None)
+
+
+@persistent
+def on_render_init(*_args):
+    _rendering[0] = True
+
+
+@persistent
+def on_render_end(*_args):
+    _rendering[0] = False
+
+
+@persistent
 def on_load(*_args):
     evaluate.forget()
     _modes.clear()
@@ -80,7 +162,12 @@ def on_load(*_args):
         _update(scene, None, force=True)
 
 
-_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load)
+_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load) + (
+    (bpy.app.handlers.frame_change_pre, on_frame_change_pre),
+    (bpy.app.handlers.depsgraph_update_pre, on_depsgraph_update_pre),
+    (bpy.app.handlers.render_init, on_render_init),
+    (bpy.app.handlers.render_complete, on_render_end),
+    (bpy.app.handlers.render_cancel, on_render_end))
 
 
 def register():

@@ -15,6 +15,9 @@ The stack knows nothing about any of them beyond this interface:
     draw(layout, d)        its settings in the stack panel
     forget(obj)            drop any cache held for obj (undo, reload, rebind)
     removed(obj, d)        d is leaving the stack (removed or applied): drop what it stored on obj
+    prepare(obj, d, graph, time)  before Blender evaluates graph (at `time`, or None for an update
+                           at the same frame): make what d reads from graph what that evaluation
+                           will give, so the stack evaluates first; False when it can't tell
     apply_problem          why deformer_apply can't apply this kind, or "" when it can
 """
 import importlib
@@ -80,3 +83,6 @@ class DeformerKind:
 
     def removed(self, obj, deformer):
         pass
+
+    def prepare(self, obj, deformer, graph, time):
+        return False  # the stack evaluates after Blender, as usual
