@@ -58,9 +58,24 @@ def pose_matrices(obj, armature_obj, names):
     pose_bones.foreach_get("matrix", flat)
     # RNA matrices are stored column by column.
     pose = flat.reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
-    pose = pose[[pose_bones.find(n) for n in names]]
+    pose = pose[_bone_order(pose_bones, names)]
     to_mesh = matrix_rows(evaluated(obj).matrix_world.inverted_safe() @ arm.matrix_world)
     return to_mesh @ pose
+
+
+_orders = {}  # (pose bone names, bind names) -> their indices; bones are rarely renamed
+
+
+def _bone_order(pose_bones, names):
+    """Indices of `names` in pose_bones; one keys() call when nothing was renamed."""
+    key = (tuple(pose_bones.keys()), tuple(names))
+    order = _orders.get(key)
+    if order is None:
+        if len(_orders) > 64:
+            _orders.clear()
+        at = {name: i for i, name in enumerate(key[0])}
+        order = _orders[key] = np.array([at[n] for n in names], dtype=np.intp)
+    return order
 
 
 def unmatched_groups(obj, armature_obj, exempt=()):

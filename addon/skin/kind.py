@@ -35,8 +35,8 @@ class SkinKind(DeformerKind):
         arm = deformer.control
         if len(s.bones) == 0:
             return "%s: not bound to %s (use Rebind)" % (deformer.name, arm.name)
-        bones = arm.data.bones
-        missing = [b.name for b in s.bones if bones.find(b.name) < 0]
+        present = set(arm.data.bones.keys())  # keys(): one call, not a lookup per bone
+        missing = [name for name in s.bones.keys() if name not in present]
         if missing:
             return ("%s: bone %s no longer exists on %s (renamed or deleted?); rename it back, "
                     "or rename its vertex group and Rebind" % (deformer.name, ", ".join(repr(m) for m in missing), arm.name))
@@ -48,7 +48,7 @@ class SkinKind(DeformerKind):
     def pose(self, obj, deformer):
         """(bone names of the bind, #B by 4 by 4 posed H_i), read once per evaluation."""
         def read():
-            names = [b.name for b in self.settings(deformer).bones]
+            names = self.settings(deformer).bones.keys()
             return names, binding.pose_matrices(obj, deformer.control, names)
         return memo(obj, deformer, read)
 

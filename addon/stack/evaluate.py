@@ -67,7 +67,7 @@ def signature(obj):
     """Everything the result depends on, except the rest mesh (checked apart)."""
     stack = obj.marionette
     parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj),
-             tuple(g.name for g in obj.vertex_groups)]
+             tuple(obj.vertex_groups.keys())]
     for d in stack.deformers:
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,

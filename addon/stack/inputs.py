@@ -102,7 +102,7 @@ class MeshInputs:
 
     def weight_table_of(self, obj):
         """The mesh's weight_table, read once until its weights change."""
-        names = tuple(g.name for g in obj.vertex_groups)
+        names = tuple(obj.vertex_groups.keys())
         if self.table is None or self.table_groups != names or len(self.table[0]) != len(obj.data.vertices) + 1:
             self.table, self.table_groups = weight_table(obj.data), names
             self.weights = {}
