@@ -4,7 +4,7 @@ import bpy
 import numpy as np
 
 import scenes
-from timing import median_ms
+from timing import alternating_ms, median_ms
 
 
 def _poke(lat_obj, step):
@@ -29,34 +29,18 @@ def blender_lattice(n, points, stacked=1, deforming=True):
 
 
 def side_by_side(n, points, repeat=15):
-    """(ours, Blender's) median ms, measured alternately in one scene so that the
-    machine's drift between runs cancels: two copies of the mesh, one with
-    Marionette's FFD and one with Blender's Lattice modifier, each on its own
-    lattice; each poke re-evaluates only its own object. Marionette's handlers
-    are off while Blender's side is timed, so it pays nothing for ours."""
-    import statistics
-    import time
+    """(ours, Blender's) median ms, measured alternately in one scene: two copies
+    of the mesh, one with Marionette's FFD and one with Blender's Lattice
+    modifier, each on its own lattice; each poke re-evaluates only its own object."""
     scenes.fresh()
     ours_obj, theirs_obj = scenes.grid(n, "ours"), scenes.grid(n, "theirs")
     ours_lat, theirs_lat = scenes.lattice_around(ours_obj, points), scenes.lattice_around(theirs_obj, points)
-    from marionette.stack import handlers, stack_ops
+    from marionette.stack import stack_ops
     stack_ops.add_deformer(ours_obj, 'FFD', "FFD", ours_lat)
     theirs_obj.modifiers.new("Lattice", 'LATTICE').object = theirs_lat
-    times = {"ours": [], "theirs": []}
-    steps = {"ours": [0], "theirs": [0]}
-    pairs = (("ours", ours_lat, ours_obj), ("theirs", theirs_lat, theirs_obj))
-    for i in range(repeat + 2):
-        for name, lat, obj in pairs:
-            if name == "theirs":
-                handlers.unregister()
-            t0 = time.perf_counter()
-            _poke(lat, steps[name])
-            scenes.evaluated_count(obj)
-            if i >= 2:  # warm-up
-                times[name].append((time.perf_counter() - t0) * 1e3)
-            if name == "theirs":
-                handlers.register()
-    return statistics.median(times["ours"]), statistics.median(times["theirs"])
+    steps = ([0], [0])
+    return alternating_ms(lambda: (_poke(ours_lat, steps[0]), scenes.evaluated_count(ours_obj)),
+                          lambda: (_poke(theirs_lat, steps[1]), scenes.evaluated_count(theirs_obj)), repeat)
 
 
 def kernel(native, n, points):

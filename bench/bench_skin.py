@@ -1,5 +1,6 @@
 """Skinning: Marionette LBS and DQS against Blender's Armature modifier (Preserve
-Volume off / on), end to end from a pose change to the evaluated mesh, and the
+Volume off / on), end to end from a pose change to the evaluated mesh (side by
+side in one scene, timed in turn), and the
 native kernels alone (vertex-influences per second)."""
 import time
 
@@ -7,7 +8,7 @@ import bpy
 import numpy as np
 
 import scenes
-from timing import median_ms
+from timing import alternating_ms, median_ms
 
 RANK_WEIGHTS = (0.4, 0.3, 0.2, 0.1)
 
@@ -48,32 +49,32 @@ def _poke(arm, step):
     step[0] += 1
 
 
-def scene(n, bones):
-    scenes.fresh()
-    obj = scenes.grid(n)
+def scene(n, bones, name="grid"):
+    obj = scenes.grid(n, name)
     arm, xs = rig(bones)
+    arm.name = "rig " + name
     weight(obj, xs)
     return obj, arm
 
 
-def blender_armature(n, bones, preserve_volume):
-    obj, arm = scene(n, bones)
-    mod = obj.modifiers.new("Armature", 'ARMATURE')
-    mod.object = arm
-    mod.use_deform_preserve_volume = preserve_volume
-    step = [0]
-    return median_ms(lambda: (_poke(arm, step), scenes.evaluated_count(obj)), repeat=7, warmup=2)
-
-
-def marionette_skin(n, bones, method):
-    obj, arm = scene(n, bones)
-    bpy.context.view_layer.objects.active = obj
+def side_by_side(n, bones, method, preserve_volume):
+    """(ours, Blender's, bind) ms: two copies of the mesh and rig in one scene, one
+    skinned by Marionette, one by Blender's Armature modifier, timed in turn
+    from a pose change to the evaluated mesh."""
+    scenes.fresh()
+    ours, ours_rig = scene(n, bones, "ours")
+    theirs, theirs_rig = scene(n, bones, "theirs")
+    mod = theirs.modifiers.new("Armature", 'ARMATURE')
+    mod.object, mod.use_deform_preserve_volume = theirs_rig, preserve_volume
+    bpy.context.view_layer.objects.active = ours
     t0 = time.perf_counter()
-    bpy.ops.marionette.skin_add(armature=arm.name, method=method)
-    scenes.evaluated_count(obj)
+    assert bpy.ops.marionette.skin_add(armature=ours_rig.name, method=method) == {'FINISHED'}
+    scenes.evaluated_count(ours)
     bind_ms = (time.perf_counter() - t0) * 1e3
-    step = [0]
-    return median_ms(lambda: (_poke(arm, step), scenes.evaluated_count(obj)), repeat=7, warmup=2), bind_ms
+    steps = ([0], [0])
+    return (*alternating_ms(lambda: (_poke(ours_rig, steps[0]), scenes.evaluated_count(ours)),
+                            lambda: (_poke(theirs_rig, steps[1]), scenes.evaluated_count(theirs)),
+                            repeat=9 if n >= 1_000_000 else 15), bind_ms)
 
 
 def kernel(native, n, bones, method):
@@ -98,8 +99,7 @@ def run(ctx):
     for bones in (4, 64):
         for n in sizes:
             for method, preserve in (('LBS', False), ('DQS', True)):
-                ours, bind_ms = marionette_skin(n, bones, method)
-                theirs = blender_armature(n, bones, preserve)
+                ours, theirs, bind_ms = side_by_side(n, bones, method, preserve)
                 ctx.record("skin %s %d bones end to end" % (method, bones), n, ours,
                            "blender armature modifier%s" % (" preserve volume" if preserve else ""), theirs,
                            bind_ms=round(bind_ms, 1))
