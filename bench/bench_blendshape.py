@@ -1,7 +1,8 @@
 """Blendshapes: the BLENDSHAPE deformer against Blender's own shape-key
 evaluation end to end (one value animated + a frame change; a value set from
-Python), the native mix alone, and the bounded solve per frame against
+Python; both sides timed in turn on one object), the native mix alone, and the bounded solve per frame against
 scipy.optimize.lsq_linear on the same problem."""
+import statistics
 import time
 
 import bpy
@@ -45,26 +46,66 @@ def ready(obj):
     scenes.evaluated_count(obj)
 
 
-def frame_change_ms(obj, repeat):
+def _ms(fn):
+    t0 = time.perf_counter()
+    fn()
+    return (time.perf_counter() - t0) * 1e3
+
+
+def _live_handlers():
+    from marionette.ik import handlers as ik_handlers
+    from marionette.stack import handlers as stack_handlers
+    return stack_handlers, ik_handlers
+
+
+def blender_side(obj):
+    """Blender mixes: the deformer off, the pin off, Marionette's handlers off
+    (Blender's side pays nothing for ours; they scan every update)."""
+    obj.marionette.deformers[0].enabled = False
+    obj.show_only_shape_key = False
+    for h in _live_handlers():
+        h.unregister()
+    ready(obj)
+
+
+def ours_side(obj):
+    for h in _live_handlers():
+        h.register()
+    obj.show_only_shape_key = True
+    obj.marionette.deformers[0].enabled = True
+    ready(obj)
+
+
+def side_by_side(obj, repeat, sides=(("blender", blender_side), ("ours", ours_side))):
+    """{(side, case): median ms} of a frame change with one value animated
+    ("frame") and a value set from Python ("python"), timed on one object
+    with the sides taking turns round after round, so that the machine's
+    drift (other jobs on 2 cores) falls on both alike."""
     scene = bpy.context.scene
-    step = [0]
-
-    def once():
-        step[0] += 1
-        scene.frame_set(1 + step[0] % 2)
-        ready(obj)
-    return median_ms(once, repeat=repeat, warmup=1)
-
-
-def python_set_ms(obj, repeat):
     block = obj.data.shape_keys.key_blocks[2]
     step = [0]
 
-    def once():
+    def frame():
+        step[0] += 1
+        scene.frame_set(1 + step[0] % 2)
+        ready(obj)
+
+    def python():
         step[0] += 1
         block.value = 0.25 + 0.5 * (step[0] % 2)
         ready(obj)
-    return median_ms(once, repeat=repeat, warmup=1)
+
+    times = {}
+    for r in range(repeat + 1):  # round 0 warms up
+        for side, enter in sides:
+            enter(obj)
+            for case, fn in (("frame", frame), ("python", python)):
+                fn()  # the first step after switching sides re-reads or re-mixes everything
+                t = _ms(fn)
+                if r:
+                    times.setdefault((side, case), []).append(t)
+    ours_side(obj)
+    return {k: statistics.median(v) for k, v in times.items()}
 
 
 def marionette_on(obj):
@@ -74,19 +115,15 @@ def marionette_on(obj):
 
 
 def mixing(ctx, native, n, keys, fraction):
-    repeat = 3 if n >= 1_000_000 else 5
+    repeat = 3 if n >= 1_000_000 else 7
     label = "%d keys %s" % (keys, "dense" if fraction >= 1 else "sparse 10%")
     obj = keyed_grid(n, keys, fraction)
-    ready(obj)
-    blender_frame = frame_change_ms(obj, repeat)
-    blender_python = python_set_ms(obj, repeat)
     marionette_on(obj)
-    ours_frame = frame_change_ms(obj, repeat)
-    ours_python = python_set_ms(obj, repeat)
-    ctx.record("blendshape mix %s, animated + frame change" % label, n, ours_frame,
-               "blender shape keys, frame change", blender_frame)
-    ctx.record("blendshape mix %s, value set from python" % label, n, ours_python,
-               "blender shape keys, value set from python", blender_python)
+    t = side_by_side(obj, repeat)
+    ctx.record("blendshape mix %s, animated + frame change" % label, n, t["ours", "frame"],
+               "blender shape keys, frame change", t["blender", "frame"])
+    ctx.record("blendshape mix %s, value set from python" % label, n, t["ours", "python"],
+               "blender shape keys, value set from python", t["blender", "python"])
     from marionette.blendshape import kind
     deltas = kind.key_deltas(obj, 0.0)
     base = np.empty((len(obj.data.vertices), 3), np.float32)
@@ -94,7 +131,7 @@ def mixing(ctx, native, n, keys, fraction):
     w = np.linspace(0.1, 0.9, keys).astype(np.float32)
     out = np.empty_like(base)
     k_ms = median_ms(lambda: native.blendshape_mix(base, deltas, w, out=out), repeat=7)
-    ctx.record("blendshape native mix %s" % label, n, k_ms, "blender shape keys, frame change", blender_frame,
+    ctx.record("blendshape native mix %s" % label, n, k_ms, "blender shape keys, frame change", t["blender", "frame"],
                density=round(deltas.density, 4))
 
 

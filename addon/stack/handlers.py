@@ -26,6 +26,7 @@ from . import evaluate, evaluation_context, kinds
 _busy = False
 _modes = {}  # object name -> mode at the last update, to see Edit Mode exits
 _rendering = [False]
+_keys_moved = set()  # objects whose shape-key values the pre handler saw change (see _evaluate_scene)
 stats = {"prepared": 0}
 # Object properties whose animation would change a stack's result during an evaluation.
 _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
@@ -51,6 +52,7 @@ def _update(scene, depsgraph, force=False, frame_change=False):
         with evaluation_context.using(depsgraph):
             _evaluate_scene(scene, updated_meshes, force)
     finally:
+        _keys_moved.clear()
         _busy = False
 
 
@@ -62,7 +64,10 @@ def _evaluate_scene(scene, updated_meshes, force):
             continue
         if last == 'EDIT':
             evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
-        elif obj.data.name in updated_meshes:
+        elif obj.data.name in updated_meshes and obj.name not in _keys_moved:
+            # (mesh_changed tells a slider from an edit by the key values having
+            # changed since the last evaluation, which for a stack evaluated
+            # before Blender was the pre handler's)
             evaluate.mesh_changed(obj)
         evaluate.evaluate(obj, force=force)
 
@@ -83,6 +88,7 @@ def _prepare(scene, graph, time):
     if _busy or _rendering[0] or graph is None:
         return
     _busy = True
+    _keys_moved.clear()
     try:
         with evaluation_context.using(graph):
             for obj in _stack_objects(scene):
@@ -92,8 +98,12 @@ def _prepare(scene, graph, time):
                 active = [d for d in obj.marionette.deformers if d.enabled and d.strength > 0.0]
                 if not active or _animates_stack(obj):
                     continue
+                inputs = evaluate.inputs_of(obj)
+                keys_before = inputs.key_signature(obj)
                 if all(kinds.get(d.kind).prepare(obj, d, graph, time) for d in active):
                     stats["prepared"] += 1
+                    if inputs.key_signature(obj) != keys_before:
+                        _keys_moved.add(obj.name)
                     evaluate.evaluate(obj)
     finally:
         _busy = False
