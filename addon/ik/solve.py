@@ -6,6 +6,8 @@ another machine, and in a bake. A chain's signature holds all of those; when it
 is unchanged and the bones still hold what was written, nothing happens (no
 solve and no write, so our own writes do not trigger another round).
 """
+import math
+
 import numpy as np
 from mathutils import Euler, Matrix, Vector
 
@@ -20,7 +22,7 @@ TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
 class _State:
     """What was last solved and written for one chain."""
     __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
-                 "result", "stored", "frames", "connected", "hang", "root_rigid")
+                 "result", "stored", "frames", "connected", "hang", "root_rigid", "origin", "reach", "prepared")
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -52,24 +54,39 @@ class _Straight:
         self.iterations, self.converged = 0, False
 
 
+def prepare(state, chain):
+    """(solver kind, native.JacobianSolver or None) for `state`'s model and the chain's
+    settings as they are now; kept in state.prepared until the model or the settings change
+    (update_chain drops it), so that a solve reads no settings and converts no options."""
+    jacobian = None
+    if chain.solver in JACOBIAN_METHODS:
+        options = native.JacobianOptions()
+        options.method = JACOBIAN_METHODS[chain.solver]
+        options.iterations, options.tolerance, options.rest_pull = chain.iterations, chain.tolerance, chain.rest_pull
+        jacobian = native.JacobianSolver(state.model, options)
+    state.prepared = (chain.solver, jacobian)
+    return state.prepared
+
+
 def solve_native(state, chain, target, pole):
-    """The IKResult of one solve of `state`'s model with the chain's settings; target, pole:
-    (3,) or None. Iterative solvers start from the rest pose, or, for a target out of
-    reach, from the chain straightened toward it (rig.straightened), which is the answer
-    itself when the bones are connected and have no locks or limits."""
+    """The IKResult of one solve of `state`'s model with the chain's settings (as of the last
+    prepare); target, pole: (3,) tuples or arrays, or None. Iterative solvers start from the
+    rest pose, or, for a target out of reach, from the chain straightened toward it
+    (rig.straightened), which is the answer itself when the bones are connected and have no
+    locks or limits."""
+    solver, jacobian = state.prepared or prepare(state, chain)
     model = state.model
-    if chain.solver == 'LIMB':
+    if solver == 'LIMB':
         return native.solve_limb(model, target, pole, pole_angle=chain.pole_angle, bend_axis=chain.bend_axis,
                                  tolerance=chain.tolerance)
     start = None
-    if np.linalg.norm(target - state.root_rigid.translation) >= model.reach:
+    if math.dist(target, state.origin) >= state.reach:
         start = rig.straightened(state.root_rigid, state.hang, state.settings["lock_ik_%s"], target)
         if state.connected and not (state.settings["lock_ik_%s"].any() or state.settings["use_ik_limit_%s"].any()):
             return _Straight(model, start, target)  # already the best pose there is
-    if chain.solver == 'CCD':
+    if solver == 'CCD':
         return native.solve_ccd(model, target, start, iterations=chain.iterations, tolerance=chain.tolerance)
-    return native.solve_jacobian(model, target, start, method=JACOBIAN_METHODS[chain.solver],
-                                 iterations=chain.iterations, tolerance=chain.tolerance, rest_pull=chain.rest_pull)
+    return jacobian.solve(target, start)
 
 
 def _settings_key(chain):
@@ -123,7 +140,7 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         state.connected = bool(np.abs(state.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * state.lengths.sum())
         state.hang = rig.hangs(state.rest, state.lengths)
         state.settings = rig.ik_settings(bones)
-        state.signature = None
+        state.signature, state.prepared = None, None
     arm = evaluated(obj)
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
@@ -139,9 +156,13 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     if state.root != root_key:
         state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root_key
         state.root_rigid = Matrix(rig.rigid(root).tolist())
+        state.origin, state.reach = state.root_rigid.translation[:], state.model.reach
+        state.prepared = None
+    if state.signature is None or state.signature[0] != signature[0]:
+        state.prepared = None  # the settings changed
     state.signature = signature
     try:
-        state.result = solve_native(state, chain, np.array(target), None if pole is None else np.array(pole))
+        state.result = solve_native(state, chain, target, None if pole is None else np.array(pole))
     except ValueError as ex:  # native.InvalidInput: NaN targets and the like
         _states.pop(key, None)
         _set_status(chain, problem="IK solve failed: %s" % ex)

@@ -40,6 +40,14 @@ Vector angles_arg(const Chain& chain, const py::object& obj, const char* name) {
 }
 
 Vec3 point_arg(const py::object& obj, const char* name) {
+  // A tuple of 3 floats (mathutils' Vector[:], what the add-on passes) without a numpy array.
+  if (PyTuple_CheckExact(obj.ptr()) && PyTuple_GET_SIZE(obj.ptr()) == 3) {
+    Vec3 p;
+    for (int k = 0; k < 3; ++k) p(k) = PyFloat_AsDouble(PyTuple_GET_ITEM(obj.ptr(), k));
+    if (PyErr_Occurred()) throw py::error_already_set();
+    require(p.allFinite(), std::string(name) + ": contains NaN or infinite values");
+    return p;
+  }
   auto b = bind::batch<double>(obj, {3}, name);
   require(b.single, std::string(name) + ": expected one point of shape (3,)");
   return b.rows.row(0).transpose();
@@ -48,6 +56,13 @@ Vec3 point_arg(const py::object& obj, const char* name) {
 std::optional<Vec3> optional_point(const py::object& obj, const char* name) {
   if (obj.is_none()) return std::nullopt;
   return point_arg(obj, name);
+}
+
+std::optional<Eigen::Matrix3d> rotation_arg(const py::object& obj) {
+  if (obj.is_none()) return std::nullopt;
+  auto b = bind::batch<double>(obj, {3, 3}, "target_rotation");
+  require(b.single, "target_rotation: expected one (3, 3) rotation matrix");
+  return Eigen::Matrix3d(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(b.rows.data()));
 }
 
 py::array_t<double> as_rows(const Eigen::Ref<const Vector>& v, py::ssize_t cols) {
@@ -97,6 +112,15 @@ ik::JacobianMethod jacobian_method(const std::string& name) {
   if (name == "right_pinv") return ik::JacobianMethod::right_pinv;
   if (name == "sdls") return ik::JacobianMethod::sdls;
   throw invalid_input("method must be 'dls', 'left_pinv', 'right_pinv' or 'sdls', got '" + name + "'");
+}
+
+const char* method_name(ik::JacobianMethod method) {
+  switch (method) {
+    case ik::JacobianMethod::left_pinv: return "left_pinv";
+    case ik::JacobianMethod::right_pinv: return "right_pinv";
+    case ik::JacobianMethod::sdls: return "sdls";
+    default: return "dls";
+  }
 }
 
 int bend_axis(const std::string& name) {
@@ -250,12 +274,7 @@ skipped; ball_joints=False: per-DOF steps everywhere. Returns an IKResult.)doc")
            double sdls_max_angle) {
           const Vec3 t = point_arg(target, "target");
           const Vector a = angles_arg(c, angles0, "angles0");
-          std::optional<Eigen::Matrix3d> R;
-          if (!target_rotation.is_none()) {
-            auto b = bind::batch<double>(target_rotation, {3, 3}, "target_rotation");
-            require(b.single, "target_rotation: expected one (3, 3) rotation matrix");
-            R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(b.rows.data());
-          }
+          const std::optional<Eigen::Matrix3d> R = rotation_arg(target_rotation);
           ik::JacobianOptions<double> o;
           o.method = jacobian_method(method);
           o.max_iterations = iterations;
@@ -298,6 +317,62 @@ rest_pull:       null-space gain in [0, 1]: (J^+ J - I)(theta - theta0) pulls to
                  on until every step is below rest_tolerance.
 Locked DOFs keep their start values; limits are kept by the clamping loop; stiffness weights
 the columns by (1 - stiffness). Returns an IKResult.)doc");
+
+  using Options = ik::JacobianOptions<double>;
+  py::class_<Options>(m, "JacobianOptions", R"doc(
+The options of solve_jacobian, for a JacobianSolver: the same names, defaults and meanings
+(iterations is solve_jacobian's iterations; rest_angles (N, 3) or None).)doc")
+      .def(py::init<>())
+      .def_property(
+          "method", [](const Options& o) { return method_name(o.method); },
+          [](Options& o, const std::string& name) { o.method = jacobian_method(name); })
+      .def_readwrite("iterations", &Options::max_iterations)
+      .def_readwrite("tolerance", &Options::tolerance)
+      .def_readwrite("damping", &Options::damping)
+      .def_readwrite("adaptive_damping", &Options::adaptive_damping)
+      .def_readwrite("error_damping", &Options::error_damping)
+      .def_readwrite("singular_region", &Options::singular_region)
+      .def_readwrite("rcond", &Options::rcond)
+      .def_readwrite("max_step_angle", &Options::max_step_angle)
+      .def_readwrite("max_target_step", &Options::max_target_step)
+      .def_readwrite("rest_pull", &Options::rest_pull)
+      .def_property(
+          "rest_angles",
+          [](const Options& o) -> py::object { return o.rest_angles.size() ? py::object(as_rows(o.rest_angles, 3)) : py::none(); },
+          [](Options& o, const py::object& v) {
+            if (v.is_none()) {
+              o.rest_angles.resize(0);
+              return;
+            }
+            auto b = bind::batch<double>(v, {3}, "rest_angles");
+            o.rest_angles = Eigen::Map<const Vector>(b.rows.data(), b.rows.size());
+          })
+      .def_readwrite("rest_tolerance", &Options::rest_tolerance)
+      .def_readwrite("orientation_weight", &Options::orientation_weight)
+      .def_readwrite("orientation_tolerance", &Options::orientation_tolerance)
+      .def_readwrite("sdls_max_angle", &Options::sdls_max_angle);
+
+  using Solver = ik::JacobianSolver<double>;
+  py::class_<Solver>(m, "JacobianSolver", R"doc(
+solve_jacobian prepared for many solves of one chain with one set of options (a live rig):
+JacobianSolver(chain, options=None) copies the chain and the JacobianOptions (None: the
+defaults) and validates them once; solve(target, angles0=None, target_rotation=None) is then
+solve_jacobian(chain, target, angles0, target_rotation=..., **options) without the per-call
+conversions and checks of the chain. Later changes to the chain or options do not reach it.
+solve holds the GIL: one solver's buffers serve one solve at a time.)doc")
+      .def(py::init([](const Chain& c, const Options* o) { return Solver(c, o ? *o : Options()); }), "chain"_a,
+           "options"_a = py::none())
+      .def_property_readonly("chain", [](const Solver& s) { return s.chain(); }, "a copy of the chain")
+      .def_property_readonly("options", [](const Solver& s) { return s.options(); }, "a copy of the options")
+      .def(
+          "solve",
+          [](Solver& s, const py::object& target, const py::object& angles0, const py::object& target_rotation) {
+            const Vec3 t = point_arg(target, "target");
+            const Vector a = angles_arg(s.chain(), angles0, "angles0");
+            return s.solve(t, a, rotation_arg(target_rotation));
+          },
+          "target"_a, "angles0"_a = py::none(), "target_rotation"_a = py::none(),
+          "Solve toward target (3,) from angles0 ((N, 3), None: rest); returns an IKResult.");
 
   const ik::LimbOptions<double> ld;
   m.def("solve_limb",

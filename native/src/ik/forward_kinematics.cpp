@@ -1,10 +1,12 @@
 #include "marionette/ik/forward_kinematics.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "ik_detail.h"
 #include "marionette/ik/joint_rotation.h"
 #include "marionette/math/rotation_checks.h"
+#include "sincos.h"
 
 namespace marionette::ik {
 
@@ -18,19 +20,29 @@ void pose_chain(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles
     pose.axes.resize(3, 3 * n);
     pose.frames.resize(n);
   }
-  Mat3<T> tail_rotation = Mat3<T>::Identity();
+  // Sines and cosines a block of bones at a time (on the stack: no allocation).
+  constexpr Eigen::Index block = 32;
+  T s[3 * block], c[3 * block];
+  Mat3<T> F = Mat3<T>::Identity();  // the parent's tail rotation, then this bone's frame
   Vec3<T> tail = Vec3<T>::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
-    const auto a = angles.template segment<3>(3 * i);
-    const Mat3<T> before = tail_rotation * chain.rest_rotation[i];  // the frame the joint turns in
-    pose.joints.col(i) = tail + tail_rotation * chain.rest_offset[i];
-    pose.frames[i] = before * joint_rotation(a);
-    // R = Rx Rz Ry: x turns about the frame's X, z about Rx's Z, y about the posed Y.
-    pose.axes.col(3 * i) = before.col(0);
-    pose.axes.col(3 * i + 1) = pose.frames[i].col(1);
-    pose.axes.col(3 * i + 2) = before * Vec3<T>(0, -std::sin(a(0)), std::cos(a(0)));
-    tail_rotation = pose.frames[i];
-    tail = pose.joints.col(i) + tail_rotation.col(1) * chain.length(i);
+    const Eigen::Index b = i % block;
+    if (b == 0) sincos_all(angles.data() + 3 * i, s, c, 3 * std::min(block, n - i));
+    pose.joints.col(i) = tail + F * chain.rest_offset[i];
+    F = F * chain.rest_rotation[i];  // the frame the joint turns in
+    // R = Rx Rz Ry applied to F's columns one plane rotation at a time; x turns about
+    // F's X, z about (F Rx)'s Z, y about the posed Y.
+    const T cx = c[3 * b], sx = s[3 * b], cy = c[3 * b + 1], sy = s[3 * b + 1], cz = c[3 * b + 2], sz = s[3 * b + 2];
+    pose.axes.col(3 * i) = F.col(0);
+    const Vec3<T> y1 = cx * F.col(1) + sx * F.col(2), z1 = cx * F.col(2) - sx * F.col(1);
+    pose.axes.col(3 * i + 2) = z1;
+    const Vec3<T> x2 = cz * F.col(0) + sz * y1;
+    F.col(1) = cz * y1 - sz * F.col(0);
+    F.col(0) = cy * x2 - sy * z1;
+    F.col(2) = sy * x2 + cy * z1;
+    pose.axes.col(3 * i + 1) = F.col(1);
+    pose.frames[i] = F;
+    tail = pose.joints.col(i) + F.col(1) * chain.length(i);
   }
   pose.joints.col(n) = tail;
 }
@@ -54,8 +66,8 @@ Vector<T> start_angles(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>&
 
 template <typename T>
 SolveResult<T> finish(const Chain<T>& chain, const Vector<T>& angles, const Vec3<T>& target, T tolerance,
-                      int iterations, Pose<T>& pose) {
-  pose_chain<T>(chain, angles, pose);
+                      int iterations, Pose<T>& pose, bool posed) {
+  if (!posed) pose_chain<T>(chain, angles, pose);
   SolveResult<T> result;
   result.angles = angles;
   result.rotations.resize(chain.bones(), 4);
@@ -92,7 +104,7 @@ void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>
   template void detail::require_angles<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&, const char*); \
   template Vector<T> detail::start_angles<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&);     \
   template SolveResult<T> detail::finish<T>(const Chain<T>&, const Vector<T>&, const Vec3<T>&, T, int, \
-                                            Pose<T>&);
+                                            Pose<T>&, bool);
 MARIONETTE_INSTANTIATE(float)
 MARIONETTE_INSTANTIATE(double)
 #undef MARIONETTE_INSTANTIATE

@@ -50,9 +50,9 @@ template <typename T>
 Vector<T> start_angles(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles0);
 
 // The result for final angles: error by forward kinematics, joint quaternions,
-// converged = error <= tolerance.
+// converged = error <= tolerance. posed: pose already holds the chain at angles.
 template <typename T>
 SolveResult<T> finish(const Chain<T>& chain, const Vector<T>& angles, const Vec3<T>& target, T tolerance,
-                      int iterations, Pose<T>& pose);
+                      int iterations, Pose<T>& pose, bool posed = false);
 
 }  // namespace marionette::ik::detail

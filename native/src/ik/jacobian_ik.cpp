@@ -28,17 +28,17 @@ Vec3<T> rotation_vector(const Mat3<T>& R) {
   return aa.axis() * aa.angle();
 }
 
-// One solve: all the buffers are sized here, the iterations allocate nothing.
-// K = 3 for a position target, 6 with a target rotation too.
+// Solves of one chain with one set of options: all the buffers are sized here, and
+// solves (run) allocate nothing but the result. K = 3 for a position target, 6 with a
+// target rotation too.
 template <typename T, int K>
 class Solver {
  public:
   using Task = Eigen::Matrix<T, K, 1>;
   using TaskMatrix = Eigen::Matrix<T, K, K>;
 
-  Solver(const Chain<T>& chain, const Vec3<T>& target, const std::optional<Mat3<T>>& rotation,
-         const JacobianOptions<T>& options)
-      : chain_(chain), target_(target), rotation_(rotation), o_(options), reach_(reach(chain)) {
+  Solver(const Chain<T>& chain, const JacobianOptions<T>& options)
+      : chain_(chain), o_(options), reach_(reach(chain)) {
     for (Eigen::Index k = 0; k < chain.dofs(); ++k)
       if (!chain.locked(k)) free_.push_back(k);
     const Eigen::Index m = Eigen::Index(free_.size());
@@ -52,36 +52,44 @@ class Solver {
     column_norm_.resize(m);
     if (o_.method == JacobianMethod::left_pinv) cod_.emplace(K, m);
     rest_ = o_.rest_angles.size() ? o_.rest_angles : Vector<T>::Zero(chain.dofs());
+    kept_.resize(chain.dofs());
   }
 
-  SolveResult<T> run(Vector<T> angles) {
+  // angles: the (validated, clamped) start, then the solution.
+  SolveResult<T> run(const Vec3<T>& target, const std::optional<Mat3<T>>& rotation, Vector<T> angles) {
+    target_ = target;
+    rotation_ = rotation;
     const bool pull = o_.rest_pull > T(0);
     T last_change = std::numeric_limits<T>::infinity();
     // Backtracking: a step that made the error worse is taken back and tried again with
-    // half the target step (near singular poses, pinv and DLS overshoot and oscillate
-    // otherwise); each success doubles the step again, up to max_target_step.
-    T trust = 1, best = std::numeric_limits<T>::infinity();
-    Vector<T> kept = angles;
+    // half the target step |dx| it took (near singular poses, pinv and DLS overshoot and
+    // oscillate otherwise); each success doubles the allowed step again, up to
+    // max_target_step.
+    const T longest = o_.max_target_step * reach_;
+    T limit = longest, best = std::numeric_limits<T>::infinity(), taken = longest;
+    kept_ = angles;
     int it = 0;
     for (;; ++it) {
       detail::pose_chain<T>(chain_, angles, pose_);
-      residual(trust);
+      residual(limit);
       const bool reached = error_ <= o_.tolerance && angle_error_ <= o_.orientation_tolerance;
       if (reached && (!pull || last_change < o_.rest_tolerance)) break;
-      if (!reached && merit_ > best && trust > min_trust) {
-        angles = kept;
-        trust /= 2;
+      if (!reached && merit_ > best && limit > min_trust * longest) {
+        angles = kept_;
+        limit = std::min(limit, taken) / 2;
         detail::pose_chain<T>(chain_, angles, pose_);
-        residual(trust);
+        residual(limit);
       } else {
-        trust = std::min(T(1), 2 * trust);
-        kept = angles;
+        limit = std::min(longest, 2 * limit);
+        kept_ = angles;
         best = merit_;
       }
       if (it == o_.max_iterations || last_change == T(0) || free_.empty()) break;
+      taken = dx_.norm();
       last_change = iterate(angles);
     }
-    SolveResult<T> result = detail::finish(chain_, angles, target_, o_.tolerance, it, pose_);
+    // pose_ is posed at the final angles.
+    SolveResult<T> result = detail::finish(chain_, angles, target_, o_.tolerance, it, pose_, true);
     if (rotation_) {
       result.orientation_error = Eigen::AngleAxis<T>(*rotation_ * pose_.frames.back().transpose()).angle();
       result.converged = result.converged && result.orientation_error <= o_.orientation_tolerance;
@@ -92,9 +100,9 @@ class Solver {
  private:
   using Jacobian = Eigen::Matrix<T, K, Eigen::Dynamic>;
 
-  // dx = target - end, with the weighted rotation vector below it, clamped to trust *
-  // max_target_step; merit_ is |dx|^2 before the clamp.
-  void residual(T trust) {
+  // dx = target - end, with the weighted rotation vector below it, clamped to length
+  // limit; merit_ is |dx|^2 before the clamp.
+  void residual(T limit) {
     dx_.template head<3>() = target_ - pose_.end();
     error_ = dx_.template head<3>().norm();
     angle_error_ = 0;
@@ -104,7 +112,7 @@ class Solver {
       dx_.template tail<3>() = r * (o_.orientation_weight * reach_);
     }
     merit_ = dx_.squaredNorm();
-    const T limit = trust * o_.max_target_step * reach_, norm = std::sqrt(merit_);
+    const T norm = std::sqrt(merit_);
     if (norm > limit) dx_ *= limit / norm;
   }
 
@@ -163,7 +171,9 @@ class Solver {
 
   // J J^T = U diag(s2) U^T; pinv_(i) = 1 / s2(i) above the cut-off, else 0.
   void decompose() {
-    const TaskMatrix JJt = J_ * J_.transpose();
+    // J J^T as a sum of outer products: for a 3-row J, Eigen's GEMM costs more than the sum.
+    TaskMatrix JJt = TaskMatrix::Zero();
+    for (Eigen::Index j = 0; j < J_.cols(); ++j) JJt.noalias() += J_.col(j) * J_.col(j).transpose();
     if constexpr (K == 3) eig_.computeDirect(JJt);
     else eig_.compute(JJt);
     s2_ = eig_.eigenvalues().cwiseMax(T(0));
@@ -253,12 +263,12 @@ class Solver {
   }
 
   const Chain<T>& chain_;
-  const Vec3<T> target_;
-  const std::optional<Mat3<T>> rotation_;
+  Vec3<T> target_;
+  std::optional<Mat3<T>> rotation_;
   const JacobianOptions<T>& o_;
   const T reach_;
   std::vector<Eigen::Index> free_;  // the unlocked DOFs, J's columns
-  Vector<T> weight_, y_, z_, work_, column_norm_, rest_;
+  Vector<T> weight_, y_, z_, work_, column_norm_, rest_, kept_;
   Eigen::Array<bool, Eigen::Dynamic, 1> active_;
   Jacobian J_;
   Task dx_;
@@ -289,21 +299,76 @@ void require_options(const Chain<T>& chain, const JacobianOptions<T>& o) {
   if (o.rest_angles.size()) detail::require_angles<T>(chain, o.rest_angles, "jacobian_ik: rest_angles");
 }
 
+// The solve once chain and options are validated: solvers are made on first use.
+template <typename T>
+SolveResult<T> solve_checked(const Chain<T>& chain, const JacobianOptions<T>& options, const Vec3<T>& target,
+                             const Eigen::Ref<const Vector<T>>& angles0, const std::optional<Mat3<T>>& target_rotation,
+                             std::optional<Solver<T, 3>>& position, std::optional<Solver<T, 6>>& full) {
+  detail::require_point(target, "jacobian_ik: target");
+  if (target_rotation)
+    require(rotation_defect(*target_rotation) <= rotation_tolerance<T>(),
+            "jacobian_ik: target_rotation is not a rotation matrix");
+  Vector<T> angles = detail::start_angles(chain, angles0);
+  if (target_rotation) {
+    if (!full) full.emplace(chain, options);
+    return full->run(target, target_rotation, std::move(angles));
+  }
+  if (!position) position.emplace(chain, options);
+  return position->run(target, target_rotation, std::move(angles));
+}
+
 }  // namespace
 
 template <typename T>
 SolveResult<T> jacobian_ik(const Chain<T>& chain, const Vec3<T>& target, const Eigen::Ref<const Vector<T>>& angles0,
                            const JacobianOptions<T>& options, const std::optional<Mat3<T>>& target_rotation) {
   validate_chain(chain);
-  detail::require_point(target, "jacobian_ik: target");
   require_options(chain, options);
-  if (target_rotation)
-    require(rotation_defect(*target_rotation) <= rotation_tolerance<T>(),
-            "jacobian_ik: target_rotation is not a rotation matrix");
-  Vector<T> angles = detail::start_angles(chain, angles0);
-  if (target_rotation) return Solver<T, 6>(chain, target, target_rotation, options).run(std::move(angles));
-  return Solver<T, 3>(chain, target, target_rotation, options).run(std::move(angles));
+  std::optional<Solver<T, 3>> position;
+  std::optional<Solver<T, 6>> full;
+  return solve_checked(chain, options, target, angles0, target_rotation, position, full);
 }
+
+template <typename T>
+struct JacobianSolver<T>::Impl {
+  Chain<T> chain;
+  JacobianOptions<T> options;
+  std::optional<Solver<T, 3>> position;  // they refer to chain and options: Impl never moves
+  std::optional<Solver<T, 6>> full;
+};
+
+template <typename T>
+JacobianSolver<T>::JacobianSolver(Chain<T> chain, JacobianOptions<T> options)
+    : impl_(new Impl{std::move(chain), std::move(options), std::nullopt, std::nullopt}) {
+  validate_chain(impl_->chain);
+  require_options(impl_->chain, impl_->options);
+}
+
+template <typename T>
+JacobianSolver<T>::JacobianSolver(JacobianSolver&&) noexcept = default;
+template <typename T>
+JacobianSolver<T>& JacobianSolver<T>::operator=(JacobianSolver&&) noexcept = default;
+template <typename T>
+JacobianSolver<T>::~JacobianSolver() = default;
+
+template <typename T>
+const Chain<T>& JacobianSolver<T>::chain() const {
+  return impl_->chain;
+}
+
+template <typename T>
+const JacobianOptions<T>& JacobianSolver<T>::options() const {
+  return impl_->options;
+}
+
+template <typename T>
+SolveResult<T> JacobianSolver<T>::solve(const Vec3<T>& target, const Eigen::Ref<const Vector<T>>& angles0,
+                                        const std::optional<Mat3<T>>& target_rotation) {
+  return solve_checked(impl_->chain, impl_->options, target, angles0, target_rotation, impl_->position, impl_->full);
+}
+
+template class JacobianSolver<float>;
+template class JacobianSolver<double>;
 
 template SolveResult<float> jacobian_ik<float>(const Chain<float>&, const Vec3<float>&,
                                                const Eigen::Ref<const Vector<float>>&, const JacobianOptions<float>&,

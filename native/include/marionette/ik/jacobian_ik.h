@@ -35,6 +35,7 @@
 // increases the error is taken back and retried with half the target step.
 #include <Eigen/Core>
 
+#include <memory>
 #include <optional>
 
 #include "marionette/ik/chain.h"
@@ -75,5 +76,29 @@ template <typename T>
 SolveResult<T> jacobian_ik(const Chain<T>& chain, const Vec3<T>& target, const Eigen::Ref<const Vector<T>>& angles0,
                            const JacobianOptions<T>& options = {},
                            const std::optional<Mat3<T>>& target_rotation = std::nullopt);
+
+// jacobian_ik prepared for many solves of one chain with one set of options (a live
+// rig, solved on every update): the chain and options are validated and the buffers
+// sized once, so that solve() checks only its own arguments and allocates only its
+// result. Throws invalid_input as jacobian_ik does.
+template <typename T>
+class JacobianSolver {
+ public:
+  explicit JacobianSolver(Chain<T> chain, JacobianOptions<T> options = {});
+  JacobianSolver(JacobianSolver&&) noexcept;
+  JacobianSolver& operator=(JacobianSolver&&) noexcept;
+  ~JacobianSolver();
+
+  const Chain<T>& chain() const;
+  const JacobianOptions<T>& options() const;
+
+  // jacobian_ik(chain(), target, angles0, options(), target_rotation).
+  SolveResult<T> solve(const Vec3<T>& target, const Eigen::Ref<const Vector<T>>& angles0,
+                       const std::optional<Mat3<T>>& target_rotation = std::nullopt);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace marionette::ik

@@ -24,14 +24,18 @@ Mat3<typename D::Scalar> joint_rotation(const Eigen::MatrixBase<D>& angles) {
   return euler_to_matrix(angles, EulerOrder::YZX);
 }
 
+// The joint quaternion qx qz qy from the cosines and sines of the half angles.
+template <typename T>
+Quat<T> joint_quaternion_of_halves(T cx, T sx, T cy, T sy, T cz, T sz) {
+  return quat_multiply(Quat<T>(cx, sx, 0, 0), quat_multiply(Quat<T>(cz, 0, 0, sz), Quat<T>(cy, 0, sy, 0)));
+}
+
 // The unit quaternion (w, x, y, z) of joint_rotation(angles): qx qz qy.
 template <typename D>
 Quat<typename D::Scalar> joint_quaternion(const Eigen::MatrixBase<D>& angles) {
   using T = typename D::Scalar;
   const T x = angles(0) / 2, y = angles(1) / 2, z = angles(2) / 2;
-  const Quat<T> qx(std::cos(x), std::sin(x), 0, 0), qy(std::cos(y), 0, std::sin(y), 0),
-      qz(std::cos(z), 0, 0, std::sin(z));
-  return quat_multiply(qx, quat_multiply(qz, qy));
+  return joint_quaternion_of_halves(std::cos(x), std::sin(x), std::cos(y), std::sin(y), std::cos(z), std::sin(z));
 }
 
 // The joint angles of rotation R nearest to `previous` (each angle within pi of it,
