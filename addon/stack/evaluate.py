@@ -12,6 +12,7 @@ from .inputs import MeshInputs, ShapeKeyError
 _inputs = {}      # object name -> MeshInputs
 _signatures = {}  # object name -> signature of its last evaluation
 _results = {}     # object name -> last evaluated positions (#V by 3 float32)
+_buffers = {}     # (object name, what) -> an array reused by every evaluation (see _reused)
 stats = {"evaluations": 0}
 _pass = [0]       # numbers evaluations, so that a kind's signature and deform can share work
 _memo = {}        # (object name, deformer name, what) -> (pass, value)
@@ -52,6 +53,8 @@ def forget(obj=None):
         _inputs.pop(name, None)
         _signatures.pop(name, None)
         _results.pop(name, None)
+        for what in ("result", "offsets"):
+            _buffers.pop((name, what), None)
     for kind in kinds.load().values():
         kind.forget(obj)
 
@@ -81,17 +84,34 @@ def _set_error(deformer, message):
         deformer.error = message
 
 
-def run(obj, positions, deformers, fresh=True):
+def _reused(obj, what, like):
+    """obj's array `what`, shaped like `like`, kept between evaluations: a fresh
+    #V by 3 array every evaluation costs its page faults again (~5 ms at 1M)."""
+    key = (obj.name, what)
+    buffer = _buffers.get(key)
+    if buffer is None or buffer.shape != like.shape or buffer.dtype != like.dtype:
+        buffer = _buffers[key] = np.empty_like(like)
+    return buffer
+
+
+def _live(d):
+    return d.enabled and d.strength > 0.0
+
+
+def run(obj, positions, deformers, fresh=True, reuse=False):
     """Deform `positions` (#V by 3 float32) through `deformers`; returns (result, applied).
 
-    Deformers that can't evaluate are skipped with their error recorded."""
+    Deformers that can't evaluate are skipped with their error recorded.
+    reuse: the last deformer writes into obj's reused result array, which the
+    next evaluation overwrites (kinds may keep their inputs, never see it)."""
     if fresh:
         new_pass()
     cache = inputs_of(obj)
     current = positions
     applied = 0
-    for d in deformers:
-        if not d.enabled or d.strength <= 0.0:
+    last = max((i for i, d in enumerate(deformers) if _live(d)), default=-1) if reuse else -1
+    for i, d in enumerate(deformers):
+        if not _live(d):
             continue
         kind = kinds.get(d.kind)
         problem = check(obj, d, kind)
@@ -102,7 +122,7 @@ def run(obj, positions, deformers, fresh=True):
             except KeyError as ex:
                 problem = "%s: %s" % (d.name, ex.args[0])
         if problem is None:
-            out = np.empty_like(current)
+            out = _reused(obj, "result", current) if i == last else np.empty_like(current)
             try:
                 kind.deform(obj, d, current, out)
             except ValueError as ex:
@@ -111,11 +131,11 @@ def run(obj, positions, deformers, fresh=True):
         if problem:
             continue
         factor = np.float32(d.strength)
-        if weights is None and factor == 1.0:
-            current = out
-        else:
-            w = factor if weights is None else factor * weights[:, None]
-            current = current + (out - current) * w
+        if weights is not None or factor != 1.0:  # out = current + (out - current) w, in place
+            out -= current
+            out *= factor if weights is None else factor * weights[:, None]
+            out += current
+        current = out
         applied += 1
     return current, applied
 
@@ -140,17 +160,18 @@ def evaluate(obj, force=False):
             _set_error(d, str(ex))
         output.mute(obj)
         return True
-    result, applied = run(obj, positions, obj.marionette.deformers, fresh=False)
+    result, applied = run(obj, positions, obj.marionette.deformers, fresh=False, reuse=True)
     _results[obj.name] = result
     if applied:
-        output.write(obj, result - positions)
+        output.write(obj, np.subtract(result, positions, out=_reused(obj, "offsets", result)))
     else:
         output.mute(obj)
     return True
 
 
 def result(obj):
-    """The last evaluated positions of obj (#V by 3 float32), evaluating if needed."""
+    """The last evaluated positions of obj (#V by 3 float32), evaluating if needed;
+    the next evaluation overwrites them (copy to keep)."""
     evaluate(obj)
     res = _results.get(obj.name)
     if res is None or len(res) != len(obj.data.vertices):
