@@ -1,9 +1,10 @@
 """A cage mesh as a control net: its topology, edge creases and control points,
 and the OpenSubdiv / Bezier surface families built on it (cached by topology).
 
-Catmull-Clark: the mesh's faces are the control net, Blender's edge creases
-(0..1) become OpenSubdiv sharpness 10 c^2 (native.CatmullClarkCage), as Blender's
-Subdivision Surface modifier maps them. Bezier: the mesh must be quad grids of
+Catmull-Clark: the mesh's faces are the control net, Blender's edge and vertex
+creases (0..1) become OpenSubdiv sharpness 10 c^2 (native.CatmullClarkCage), as
+Blender's Subdivision Surface modifier maps them. Creases travel as vertex pairs
+with values; a vertex crease is the pair (v, v). Bezier: the mesh must be quad grids of
 (3m + 1) x (3n + 1) vertices, each split into m x n bicubic patches of 4 x 4
 points sharing their border rows (Blender's Grid primitive with 3m, 3n cuts).
 """
@@ -41,14 +42,22 @@ class Net:
 
 
 def creases(mesh):
-    """(#E by 2 vertex pairs, #E values in 0..1) of the mesh's creased edges."""
+    """(#E by 2 vertex pairs, #E values in 0..1) of the mesh's creased edges,
+    then its creased vertices as pairs (v, v)."""
     edges = np.empty(len(mesh.edges) * 2, dtype=np.int32)
     mesh.edges.foreach_get("vertices", edges)
     crease = np.zeros(len(mesh.edges), dtype=np.float32)
     if len(mesh.edges):
         mesh.edges.foreach_get("crease", crease)
     keep = crease > 0
-    return edges.reshape(-1, 2)[keep], np.clip(crease[keep], 0.0, 1.0).astype(np.float64)
+    pairs, values = [edges.reshape(-1, 2)[keep]], [crease[keep]]
+    if len(mesh.vertex_creases) and len(mesh.vertices):
+        vertex = np.zeros(len(mesh.vertices), dtype=np.float32)
+        mesh.vertex_creases[0].data.foreach_get("value", vertex)
+        corners = np.flatnonzero(vertex > 0).astype(np.int32)
+        pairs.append(np.repeat(corners[:, None], 2, axis=1))
+        values.append(vertex[corners])
+    return np.concatenate(pairs), np.clip(np.concatenate(values), 0.0, 1.0).astype(np.float64)
 
 
 def crease_key(edges, values):
@@ -84,8 +93,10 @@ def family(net, surface, boundary_smooth='ALL', crease_edges=None, crease_values
         result = (native.BezierCage(len(patches)), patches)
     else:
         try:
+            corner = crease_edges[:, 0] == crease_edges[:, 1]
             fam = native.CatmullClarkCage(net.vertex_count, net.sizes.tolist(), net.loops.tolist(),
-                                          crease_edges.tolist(), crease_values.tolist(),
+                                          crease_edges[~corner].tolist(), crease_values[~corner].tolist(),
+                                          crease_edges[corner, 0].tolist(), crease_values[corner].tolist(),
                                           keep_corners=BOUNDARY_KEEP_CORNERS[boundary_smooth])
         except ValueError as ex:
             raise TopologyError(_problem_text(ex)) from None

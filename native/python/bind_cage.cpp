@@ -197,22 +197,27 @@ Catmull-Clark limit surface of a polygon cage, evaluated by OpenSubdiv.
 
 vertex_count, face_sizes (F,), face_vertices (sum of sizes,); crease_edges (E, 2)
 vertex pairs with crease_values (E,) in Blender's 0..1 edge crease, mapped to
-OpenSubdiv sharpness 10 * crease^2 as Blender's subsurf does. keep_corners=True is
+OpenSubdiv sharpness 10 * crease^2 as Blender's subsurf does; corner_vertices (K,)
+with corner_values (K,): Blender's vertex creases, mapped the same way. keep_corners=True is
 Blender's boundary_smooth='PRESERVE_CORNERS' (False: 'ALL'). Raises InvalidInput on
 non-manifold or malformed topology.)doc")
       .def(py::init([](int nv, std::vector<int> sizes, std::vector<int> verts, std::vector<std::array<int, 2>> edges,
-                       std::vector<double> creases, int isolation, bool keep_corners) {
-             for (double& c : creases) {
-               require(std::isfinite(c) && c >= 0 && c <= 1, "crease_values: expected values in [0, 1]");
-               c = blender_crease_sharpness(c);
-             }
+                       std::vector<double> creases, std::vector<int> corners, std::vector<double> corner_creases,
+                       int isolation, bool keep_corners) {
+             for (auto* values : {&creases, &corner_creases})
+               for (double& c : *values) {
+                 require(std::isfinite(c) && c >= 0 && c <= 1,
+                         "crease_values, corner_values: expected values in [0, 1]");
+                 c = blender_crease_sharpness(c);
+               }
              CatmullClarkOptions o;
              o.isolation = isolation;
              o.keep_corners = keep_corners;
-             return std::make_shared<CatmullClarkFamily>(nv, sizes, verts, edges, creases, o);
+             return std::make_shared<CatmullClarkFamily>(nv, sizes, verts, edges, creases, corners, corner_creases, o);
            }),
            arg("vertex_count"), arg("face_sizes"), arg("face_vertices"),
            arg("crease_edges") = std::vector<std::array<int, 2>>{}, arg("crease_values") = std::vector<double>{},
+           arg("corner_vertices") = std::vector<int>{}, arg("corner_values") = std::vector<double>{},
            arg("isolation") = 6, arg("keep_corners") = true)
       .def("base_face", &CatmullClarkFamily::base_face, arg("ptex_face"));
 

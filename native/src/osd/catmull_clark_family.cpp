@@ -40,7 +40,8 @@ void collect_far_error(Far::ErrorType, const char* message) {
 }
 
 void validate(int num_vertices, const std::vector<int>& sizes, const std::vector<int>& verts,
-              const std::vector<std::array<int, 2>>& creases, const std::vector<double>& sharpness) {
+              const std::vector<std::array<int, 2>>& creases, const std::vector<double>& sharpness,
+              const std::vector<int>& corners, const std::vector<double>& corner_sharpness) {
   require(num_vertices > 0 && !sizes.empty(), "catmull-clark cage: empty cage (no vertices or no faces)");
   size_t total = 0;
   for (int s : sizes) {
@@ -66,6 +67,13 @@ void validate(int num_vertices, const std::vector<int>& sizes, const std::vector
       require(a >= 0 && a < num_vertices, "catmull-clark cage: crease vertex index out of range");
     require(std::isfinite(sharpness[e]) && sharpness[e] >= 0, "catmull-clark cage: sharpness must be finite, >= 0");
   }
+  require(corners.size() == corner_sharpness.size(),
+          "catmull-clark cage: corner vertices and corner sharpness differ in length");
+  for (size_t k = 0; k < corners.size(); ++k) {
+    require(corners[k] >= 0 && corners[k] < num_vertices, "catmull-clark cage: corner vertex index out of range");
+    require(std::isfinite(corner_sharpness[k]) && corner_sharpness[k] >= 0,
+            "catmull-clark cage: corner sharpness must be finite, >= 0");
+  }
 }
 
 SparseRows to_sparse(const Far::StencilTableReal<double>& table, int num_controls) {
@@ -89,9 +97,12 @@ CatmullClarkFamily::CatmullClarkFamily(int num_vertices, const std::vector<int>&
                                        const std::vector<int>& face_vertices,
                                        const std::vector<std::array<int, 2>>& crease_edges,
                                        const std::vector<double>& crease_sharpness,
+                                       const std::vector<int>& corner_vertices,
+                                       const std::vector<double>& corner_sharpness,
                                        const CatmullClarkOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  validate(num_vertices, face_sizes, face_vertices, crease_edges, crease_sharpness);
+  validate(num_vertices, face_sizes, face_vertices, crease_edges, crease_sharpness, corner_vertices,
+           corner_sharpness);
   require(options.isolation >= 1 && options.isolation <= 10, "catmull-clark cage: isolation must be in 1..10");
   auto& m = *impl_;
   m.num_controls = num_vertices;
@@ -110,6 +121,10 @@ CatmullClarkFamily::CatmullClarkFamily(int num_vertices, const std::vector<int>&
   desc.numCreases = int(crease_weights.size());
   desc.creaseVertexIndexPairs = crease_pairs.data();
   desc.creaseWeights = crease_weights.data();
+  const std::vector<float> corner_weights(corner_sharpness.begin(), corner_sharpness.end());
+  desc.numCorners = int(corner_weights.size());
+  desc.cornerVertexIndices = corner_vertices.data();
+  desc.cornerWeights = corner_weights.data();
 
   Sdc::Options sdc;
   sdc.SetVtxBoundaryInterpolation(options.keep_corners ? Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER

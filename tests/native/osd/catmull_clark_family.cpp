@@ -86,6 +86,36 @@ TEST(CatmullClarkFamily, NgonsTrianglesBoundaryAndCreasesEvaluate) {
   EXPECT_GT(change, 1e-2);  // the infinitely sharp crease pulls the surface toward its edge
 }
 
+// A vertex sharpness (Blender's vertex crease) is OpenSubdiv's corner rule: an
+// infinitely sharp vertex (sharpness 10, crease 1) keeps its control position
+// on the limit surface; a semi-sharp one lands between that and the smooth
+// limit. Vertex (i, j) of the torus is corner (u, v) = (0, 0) of face (i, j).
+TEST(CatmullClarkFamily, VertexSharpnessPullsTheLimitToTheControlPoint) {
+  const int ni = 8, nj = 6, i = 3, j = 2, k = i * nj + j;
+  const auto cage = torus(ni, nj, 0.2, 11);
+  const auto limit_at = [&](const std::vector<int>& corners, const std::vector<double>& sharpness) {
+    const auto family = std::make_shared<CatmullClarkFamily>(int(cage.points.rows()), cage.sizes, cage.verts,
+                                                             std::vector<std::array<int, 2>>{}, std::vector<double>{},
+                                                             corners, sharpness);
+    const CageSurface s(family, cage.points);
+    Eigen::Vector3d p, du, dv;
+    s.evaluate(k, 0.0, 0.0, p, du, dv);
+    return p;
+  };
+  const Eigen::Vector3d control = cage.points.row(k).transpose();
+  const Eigen::Vector3d smooth = limit_at({}, {});
+  const Eigen::Vector3d sharp = limit_at({k}, {blender_crease_sharpness(1.0)});
+  const Eigen::Vector3d semi = limit_at({k}, {blender_crease_sharpness(0.5)});
+  EXPECT_GT((smooth - control).norm(), 1e-2);
+  EXPECT_LT((sharp - control).norm(), 1e-9);
+  const double along = (semi - smooth).dot(control - smooth) / (control - smooth).squaredNorm();
+  EXPECT_GT(along, 0.05);
+  EXPECT_LT(along, 0.95);
+  // Local support: a sharp vertex on the far side of the torus changes nothing here.
+  const int far = ((i + ni / 2) % ni) * nj + (j + nj / 2) % nj;
+  EXPECT_LT((limit_at({far}, {blender_crease_sharpness(1.0)}) - smooth).norm(), 1e-12);
+}
+
 TEST(CatmullClarkFamily, BoundaryCornerIsInterpolatedWhenKept) {
   const auto cage = mixed_sheet();
   const CageSurface s(cage.family(), cage.points);
@@ -113,7 +143,10 @@ TEST(CatmullClarkFamily, BadTopologyThrows) {
   EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {{{0, 1}}}, {}), invalid_input);
   CatmullClarkOptions o;
   o.isolation = 0;
-  EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {}, {}, o), invalid_input);
+  EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {}, {}, {}, {}, o), invalid_input);
+  EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {}, {}, {8}, {1.0}), invalid_input);  // no vertex 8
+  EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {}, {}, {0}, {-1.0}), invalid_input);
+  EXPECT_THROW(CatmullClarkFamily(8, c.sizes, c.verts, {}, {}, {0}, {}), invalid_input);
   PatchBasis b;
   EXPECT_THROW(c.family()->basis(6, 0.5, 0.5, b), invalid_input);
 }

@@ -19,8 +19,8 @@
 
 namespace marionette::osd {
 
-// Blender's edge crease (0..1) as an OpenSubdiv sharpness, as Blender's
-// Subdivision Surface modifier converts it (BKE_subdiv_crease_to_sharpness_f,
+// Blender's edge or vertex crease (0..1) as an OpenSubdiv sharpness, as Blender's
+// Subdivision Surface modifier converts both (BKE_subdiv_crease_to_sharpness_f,
 // Blender 3.x): sharpness = 10 * crease^2, so crease 1 is infinitely sharp (10).
 inline double blender_crease_sharpness(double crease) { return 10.0 * crease * crease; }
 
@@ -40,12 +40,15 @@ class CatmullClarkFamily : public SurfaceFamily {
   //   face_vertices   sum(face_sizes) vertex indices, faces one after another
   //   crease_edges    #E by 2 vertex index pairs of cage edges (may be empty)
   //   crease_sharpness #E OpenSubdiv sharpness values >= 0 (see blender_crease_sharpness)
+  //   corner_vertices  #K cage vertex indices with a vertex sharpness (may be empty)
+  //   corner_sharpness #K OpenSubdiv vertex sharpness values >= 0 (Blender's vertex crease)
   // Throws invalid_input for an empty cage, bad sizes or indices, repeated
   // vertices in a face, a crease pair that is not an edge, and non-manifold
   // topology (edges of more than two faces, or faces meeting at a vertex only).
   CatmullClarkFamily(int num_vertices, const std::vector<int>& face_sizes, const std::vector<int>& face_vertices,
                      const std::vector<std::array<int, 2>>& crease_edges = {},
-                     const std::vector<double>& crease_sharpness = {}, const CatmullClarkOptions& options = {});
+                     const std::vector<double>& crease_sharpness = {}, const std::vector<int>& corner_vertices = {},
+                     const std::vector<double>& corner_sharpness = {}, const CatmullClarkOptions& options = {});
   ~CatmullClarkFamily() override;
 
   int num_faces() const override;
