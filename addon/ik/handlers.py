@@ -54,7 +54,8 @@ def on_depsgraph_update(scene, depsgraph):
 
 @persistent
 def on_frame_change(scene, depsgraph=None):
-    update(scene, depsgraph)
+    # The frame's evaluation is done: its updates say which armatures are animated.
+    update(scene, depsgraph, updates=None if depsgraph is None else depsgraph.updates)
 
 
 @persistent

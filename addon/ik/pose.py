@@ -38,8 +38,35 @@ def _modes(obj, indices):
     return tuple(every[i] for i in indices)
 
 
-def _fields(modes):
-    return tuple(sorted({0 if m == 'QUATERNION' else 2 if m == 'AXIS_ANGLE' else 1 for m in modes}))
+class Layout:
+    """Where a chain's rotations go for one tuple of rotation modes: the fields (indices
+    into FIELDS) to read and write, and per representation the chain rows and the bones."""
+    __slots__ = ("modes", "fields", "bones", "q_rows", "q_bones", "aa_rows", "aa_bones", "euler")
+
+    def __init__(self, indices, modes):
+        self.modes = modes
+        self.fields = tuple(sorted({0 if m == 'QUATERNION' else 2 if m == 'AXIS_ANGLE' else 1 for m in modes}))
+        self.bones = np.asarray(indices, dtype=np.intp)
+        rows = np.arange(len(modes))
+        is_q = np.array([m == 'QUATERNION' for m in modes], dtype=bool)
+        is_aa = np.array([m == 'AXIS_ANGLE' for m in modes], dtype=bool)
+        self.q_rows, self.q_bones = rows[is_q], self.bones[is_q]
+        self.aa_rows, self.aa_bones = rows[is_aa], self.bones[is_aa]
+        self.euler = [(j, indices[j], m) for j, m in enumerate(modes) if m not in ROTATION_PROPERTY]
+
+
+_layouts = {}  # (indices, modes) -> Layout
+
+
+def layout(obj, indices):
+    """The Layout of pose bones `indices` of obj as their rotation modes are now."""
+    key = (tuple(indices), _modes(obj, indices))
+    found = _layouts.get(key)
+    if found is None:
+        if len(_layouts) > 256:
+            _layouts.clear()
+        found = _layouts[key] = Layout(*key)
+    return found
 
 
 def axis_angle(quaternions):
@@ -54,44 +81,61 @@ def axis_angle(quaternions):
     return out
 
 
-def write(obj, indices, angles, quaternions):
+def write(obj, indices, angles, quaternions, known=None):
     """Set the rotations of pose bones `indices` (into obj.pose.bones) to joint angles
-    (N, 3) ('YZX' Euler) = quaternions (N, 4); returns what matches() compares with."""
-    pose_bones = obj.pose.bones
-    modes = _modes(obj, indices)
-    fields = _fields(modes)
-    old = read(obj, fields)
+    (N, 3) ('YZX' Euler) = quaternions (N, 4). known: a Stored of these bones that the pose
+    still holds (nothing changed the armature since), so it need not be read again.
+    Returns (Stored of what the bones now hold, whether anything was written)."""
+    if known is not None and known.version != _versions.get(obj.name):
+        known = None  # another chain of obj (or a bake) wrote since: its other bones are stale
+    if known is None:
+        lay = layout(obj, indices)
+        old = read(obj, lay.fields)
+    else:
+        lay, old = known.layout, known.arrays
     new = [None if a is None else a.copy() for a in old]
     quat, euler, aa = new
-    idx = np.asarray(indices)
-    q = np.asarray(quaternions, dtype=np.float64)
-    is_q = np.array([m == 'QUATERNION' for m in modes])
-    if is_q.any():
-        i, qq = idx[is_q], q[is_q]
-        flip = (qq * quat[i]).sum(axis=1) < 0  # keep the current hemisphere
-        quat[i] = np.where(flip[:, None], -qq, qq)
-    is_aa = np.array([m == 'AXIS_ANGLE' for m in modes])
-    if is_aa.any():
-        aa[idx[is_aa]] = axis_angle(q[is_aa])
-    for j, mode in enumerate(modes):
-        if mode not in ROTATION_PROPERTY:
-            i = indices[j]
-            euler[i] = Euler(angles[j], 'YZX').to_matrix().to_euler(mode, Euler(euler[i]))
+    if len(lay.q_rows) or len(lay.aa_rows):
+        q = np.asarray(quaternions, dtype=np.float64)
+        if len(lay.q_rows):
+            qq = q[lay.q_rows]
+            qq[np.einsum("ij,ij->i", qq, quat[lay.q_bones]) < 0] *= -1.0  # keep the current hemisphere
+            quat[lay.q_bones] = qq
+        if len(lay.aa_rows):
+            aa[lay.aa_bones] = axis_angle(q[lay.aa_rows])
+    for j, i, mode in lay.euler:
+        euler[i] = Euler(angles[j], 'YZX').to_matrix().to_euler(mode, Euler(euler[i]))
     changed = False
-    for f in fields:
-        if not np.array_equal(old[f], new[f]):
-            pose_bones.foreach_set(FIELDS[f][0], new[f].ravel())
+    for f in lay.fields:
+        if old[f].tobytes() != new[f].tobytes():
+            obj.pose.bones.foreach_set(FIELDS[f][0], new[f].ravel())
             changed = True
     if changed:
         obj.update_tag(refresh={'DATA'})
-    # As stored: foreach_set keeps float32 exactly.
-    return modes, fields, [new[f][idx] for f in fields]
+        _versions[obj.name] = _versions.get(obj.name, 0) + 1
+    return Stored(lay, new, _versions.get(obj.name)), changed
 
 
-def matches(obj, indices, stored):
-    """Whether the bones still hold what write() stored (not keyed over, undone or edited)."""
-    modes, fields, values = stored
-    if _modes(obj, indices) != modes:
-        return False
-    now = read(obj, fields)
-    return all(np.array_equal(now[f][indices], v) for f, v in zip(fields, values))
+_versions = {}  # armature name -> count of write()s that changed its pose
+
+
+class Stored:
+    """What write() left in the pose: the Layout, the whole FIELDS arrays (float32, as
+    stored: foreach_set keeps float32 exactly) and the armature's write count then."""
+    __slots__ = ("layout", "arrays", "version")
+
+    def __init__(self, layout_, arrays, version):
+        self.layout, self.arrays, self.version = layout_, arrays, version
+
+
+def current(obj, indices, stored):
+    """A Stored of the pose as it is now if the bones `indices` still hold what `stored` says
+    (not keyed over, undone or edited), else None."""
+    lay = layout(obj, indices)
+    if lay.modes != stored.layout.modes:
+        return None
+    now = read(obj, lay.fields)
+    b = lay.bones
+    if all(np.array_equal(now[f][b], stored.arrays[f][b]) for f in lay.fields):
+        return Stored(lay, now, _versions.get(obj.name))
+    return None

@@ -22,7 +22,8 @@ TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
 class _State:
     """What was last solved and written for one chain."""
     __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
-                 "result", "stored", "frames", "connected", "hang", "root_rigid", "origin", "reach", "prepared")
+                 "result", "stored", "frames", "connected", "hang", "root_rigid", "origin", "reach", "prepared",
+                 "bone_index")
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -109,7 +110,7 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
     change, no write of ours), so its bones need not be read again. posed: the pose matrices
     of chains solved before this one (see rig.root_frame); this one's are added."""
-    posed = {} if posed is None else posed
+    posed = _Posed() if posed is None else posed
     chain = obj.marionette_ik.chains[index]
     key = (obj.name, index)
     if not chain.enabled:
@@ -140,7 +141,8 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         state.connected = bool(np.abs(state.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * state.lengths.sum())
         state.hang = rig.hangs(state.rest, state.lengths)
         state.settings = rig.ik_settings(bones)
-        state.signature, state.prepared = None, None
+        state.signature, state.prepared, state.stored = None, None, None
+        state.bone_index = {name: j for j, name in enumerate(state.bones)}
     arm = evaluated(obj)
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
@@ -148,10 +150,13 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     root_key = tuple(map(tuple, root))
     signature = (_settings_key(chain), root_key, target, pole)
     if state.signature == signature and not force:
-        # Keyed over, undone or edited: put it back.
-        if not pose_unchanged and not pose.matches(obj, state.indices, state.stored):
-            state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
-        posed.update((name, (state.frames, j)) for j, name in enumerate(state.bones))
+        if not pose_unchanged:
+            now = pose.current(obj, state.indices, state.stored)
+            if now is None:  # keyed over, undone or edited: put it back
+                state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)[0]
+            else:
+                state.stored = now  # (other bones may have changed)
+        posed.add(state)
         return state
     if state.root != root_key:
         state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root_key
@@ -167,9 +172,11 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         _states.pop(key, None)
         _set_status(chain, problem="IK solve failed: %s" % ex)
         return None
-    state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
-    state.frames = state.model.frames(state.result.angles)
-    posed.update((name, (state.frames, j)) for j, name in enumerate(state.bones))
+    # Unless the armature was updated, its pose is what the last write (or check) left.
+    known = state.stored if pose_unchanged and state.stored is not None else None
+    state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations, known)[0]
+    state.frames = None  # posed frames, when a later chain needs them (_Posed)
+    posed.add(state)
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
@@ -205,8 +212,39 @@ def trajectory(obj, index, samples, max_step=0.05):
 
 def write_angles(obj, index, angles):
     """Pose chain `index` of obj at (N, 3) joint angles (a baked trajectory frame)."""
-    quaternions = [Euler(a, 'YZX').to_quaternion() for a in angles]
+    quaternions = [Euler(a, 'YZX').to_quaternion()[:] for a in angles]
     pose.write(obj, _states[(obj.name, index)].indices, angles, quaternions)
+
+
+class _Posed:
+    """{bone name: ((N, 4, 4) posed frames, index)} for the chains solved so far in one
+    update (rig.root_frame's `posed`), without a dict entry per bone or frames that no
+    later chain asks for."""
+    __slots__ = ("states",)
+
+    def __init__(self):
+        self.states = []
+
+    def add(self, state):
+        self.states.append(state)
+
+    def _find(self, name):
+        for state in self.states:
+            j = state.bone_index.get(name)
+            if j is not None:
+                return state, j
+        return None, None
+
+    def __contains__(self, name):
+        return self._find(name)[0] is not None
+
+    def __getitem__(self, name):
+        state, j = self._find(name)
+        if state is None:
+            raise KeyError(name)
+        if state.frames is None:
+            state.frames = state.model.frames(state.result.angles)
+        return state.frames, j
 
 
 def update(obj, force=False, pose_unchanged=False):
@@ -214,7 +252,7 @@ def update(obj, force=False, pose_unchanged=False):
     if obj.mode == 'EDIT':  # bones are being rebuilt
         forget_rest(obj)
         return
-    posed = {}
+    posed = _Posed()
     for index in _order(obj):
         update_chain(obj, index, force, pose_unchanged, posed)
 
@@ -228,4 +266,6 @@ def _order(obj):
             return 0
         return max(0, len(tip.parent_recursive) - chain.chain_length + 1)
     chains = obj.marionette_ik.chains
+    if len(chains) < 2:
+        return range(len(chains))
     return sorted(range(len(chains)), key=lambda i: root_depth(chains[i]))

@@ -28,7 +28,8 @@ void pose_chain(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index b = i % block;
     if (b == 0) sincos_all(angles.data() + 3 * i, s, c, 3 * std::min(block, n - i));
-    pose.joints.col(i) = tail + F * chain.rest_offset[i];
+    const Vec3<T>& offset = chain.rest_offset[i];
+    pose.joints.col(i) = offset.isZero(0) ? tail : Vec3<T>(tail + F * offset);  // connected bones: 0
     F = F * chain.rest_rotation[i];  // the frame the joint turns in
     // R = Rx Rz Ry applied to F's columns one plane rotation at a time; x turns about
     // F's X, z about (F Rx)'s Z, y about the posed Y.
