@@ -16,7 +16,7 @@ reports that Blender is mixing and is skipped, so keys are never doubled.
 Values stay animatable: Blender still animates them, it just doesn't mix.
 Vertex groups on keys are baked into the deltas; keys are re-read when the
 mesh's rest shape changes or Edit Mode is left. When only some values change
-the previous mix is updated by those keys alone (see Mix).
+the mix is a kept full mix plus those keys alone (see Mix).
 """
 import numpy as np
 
@@ -29,37 +29,43 @@ from .settings import MarionetteBlendshapeSettings
 PIN_WAS_ON = "marionette_pin_was_on"  # on an object whose pin Marionette set: the pin before
 
 _cache = {}  # object name -> (structure, SparseDeltas, reference name)
-_mixes = {}  # object name -> Mix: the last result, updated incrementally
-
-# Incremental steps between full re-mixes: each step rounds once more (float32),
-# so after 8 the drift stays below 1e-6 relative, well inside Blender's agreement.
-MAX_STEPS = 8
+_mixes = {}  # object name -> Mix: a full mix that later mixes start from
 stats = {"full": 0, "incremental": 0}
 
 
 class Mix:
-    """The last mix of one object. When only some weights changed (one animated
-    value and a frame change, or a slider) and the input is the same, the new
-    mix is the old one plus the changed keys' deltas times the change, which
-    reads only those keys' stored rows instead of every key's."""
+    """A full mix of one object (the anchor) and its weights. When only some
+    weights differ from the anchor's (one animated value and a frame change, a
+    slider) and the input is the same, a mix is the anchor plus those keys'
+    deltas times the difference: it reads only their stored rows, and it is
+    always one such step from a full mix, so rounding can't pile up however
+    many updates come. When the keys that differ hold over half the stored
+    rows, a full mix at the new weights becomes the anchor."""
 
     def __init__(self, deltas, base, weights):
         self.deltas, self.base, self.weights = deltas, base, weights
-        self.result = native.blendshape_mix(base, deltas, weights)
-        self.steps = 0
+        self.rows = np.diff(deltas.offsets)  # stored rows per key
+        self.anchor = native.blendshape_mix(base, deltas, weights)
         stats["full"] += 1
 
-    def update(self, deltas, base, weights):
-        """True when the mix could be brought up to date in place."""
-        if deltas is not self.deltas or self.steps >= MAX_STEPS or not (
-                base is self.base or np.array_equal(base, self.base)):
+    def into(self, deltas, base, weights, out):
+        """Write the mix at `weights` into out; False when the anchor is of
+        other deltas or another base (nothing written)."""
+        if deltas is not self.deltas or not (base is self.base or np.array_equal(base, self.base)):
             return False
+        self.base = base
         change = weights - self.weights
-        if change.any():
-            native.blendshape_mix(self.result, deltas, change, out=self.result)
-            self.steps += 1
+        differ = change != 0
+        if 2 * self.rows[differ].sum() > self.rows.sum():
+            native.blendshape_mix(base, deltas, weights, out=self.anchor)
+            self.weights = weights
+            stats["full"] += 1
+            out[...] = self.anchor
+        elif differ.any():
+            native.blendshape_mix(self.anchor, deltas, change, out=out)
             stats["incremental"] += 1
-        self.base, self.weights = base, weights
+        else:
+            out[...] = self.anchor
         return True
 
 
@@ -175,9 +181,9 @@ class BlendshapeKind(DeformerKind):
             base = positions - (inputs.key_of(obj, active.name) - inputs.key_of(obj, reference.name))
         weights = key_weights(obj)
         mix = _mixes.get(obj.name)
-        if mix is None or not mix.update(deltas, base, weights):
+        if mix is None or not mix.into(deltas, base, weights, out):
             mix = _mixes[obj.name] = Mix(deltas, base, weights)
-        out[...] = mix.result
+            out[...] = mix.anchor
 
     def draw(self, layout, deformer):
         layout.prop(self.settings(deformer), "threshold")

@@ -69,21 +69,26 @@ def test_mix_follows_animation_between_keys_and_values_set_from_python(face):
     assert np.abs(got - evaluated_positions(bpy.data.objects["expected_bs_frame_1"])).max() > 1e-3
 
 
-def test_incremental_updates_stay_within_tolerance(face):
+def test_incremental_updates_do_not_drift(face):
     from marionette.blendshape import kind
+    from marionette.stack import evaluate
     before = dict(kind.stats)
     add_blendshapes(face)
     blocks = face.data.shape_keys.key_blocks
     scene = bpy.context.scene
     worst = 0.0
-    for step in range(40):  # frame changes (one animated pair) and sliders, incremental in between
+    for step in range(60):  # frame changes (one animated pair) and sliders, incremental throughout
         scene.frame_set(1 + step % 10)
         if step % 3 == 0:
             blocks["etc"].value = 0.1 + 0.02 * step
         bpy.context.view_layer.update()
         worst = max(worst, np.abs(evaluated_positions(face) - blender_mix(face)).max())
     assert worst < 1e-5
-    assert kind.stats["incremental"] - before["incremental"] > 20 and kind.stats["full"] - before["full"] >= 4
+    assert kind.stats["incremental"] - before["incremental"] > 40 and kind.stats["full"] - before["full"] <= 3
+    got = evaluated_positions(face)
+    kind.KIND.forget(face)  # a fresh full mix at the same values: the updates left no drift
+    evaluate.evaluate(face, force=True)
+    assert np.abs(got - evaluated_positions(face)).max() < 1e-6
 
 
 def test_mix_is_independent_of_the_active_key(face):
