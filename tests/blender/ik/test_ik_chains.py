@@ -219,3 +219,53 @@ def test_solves_only_when_something_changed(open_fixture, monkeypatch):
     bpy.data.objects["target_chain10"].location.z -= 0.3
     settle()
     assert len(calls) == 2
+
+
+def test_bones_outside_the_chain_keep_their_edits(open_fixture, rng):
+    # Writes reuse the pose arrays of the last write while the armature is not updated: a
+    # bone outside the chain turned by hand (an armature update) must survive later solves.
+    open_fixture("ik")
+    obj = bpy.data.objects["test_chain10"]
+    target = bpy.data.objects["target_chain10"]
+    target.animation_data_clear()
+    make_active(obj)
+    obj.data.bones.active = obj.data.bones["test_chain10_09"]
+    assert bpy.ops.marionette.ik_add(target=target.name, chain_length=4) == {'FINISHED'}
+    free = obj.pose.bones["test_chain10_02"]
+    free.rotation_mode = 'XYZ'
+    for step in range(4):
+        free.rotation_euler.x = 0.1 * (step + 1)
+        settle()
+        # Then only the target moves (the armature itself is not updated), twice.
+        for _ in range(2):
+            target.location = Vector(joints(obj)[6]) + Vector(rng.normal(size=3)).normalized() * rng.uniform(0.5, 1.5)
+            settle()
+            assert abs(free.rotation_euler.x - 0.1 * (step + 1)) < 1e-7
+            assert tip_error(obj, target.name) < 2e-5 * reach(obj)
+
+
+def test_keyed_chain_bone_gets_the_solve_back_on_frame_change(open_fixture):
+    # An animated armature is in the frame's depsgraph updates: a key on a chain bone is
+    # seen and the solved pose written over it, without a new solve.
+    from marionette.ik import solve
+    open_fixture("ik")
+    obj, chain = add_chain("test_chain10", "target_chain10")
+    target = bpy.data.objects["target_chain10"]
+    target.animation_data_clear()
+    settle()
+    solved = joints(obj)
+    pb = obj.pose.bones[4]
+    pb.rotation_mode = 'XYZ'
+    pb.rotation_euler = (0.7, 0.0, 0.0)
+    pb.keyframe_insert("rotation_euler", frame=1)
+    pb.keyframe_insert("rotation_euler", frame=2)
+    calls = []
+    real = solve.solve_native
+    solve.solve_native = lambda *a: calls.append(1) or real(*a)
+    try:
+        for frame in (2, 1, 2):
+            bpy.context.scene.frame_set(frame)
+            assert np.abs(joints(obj) - solved).max() < 1e-5, frame
+    finally:
+        solve.solve_native = real
+    assert calls == []

@@ -193,3 +193,47 @@ def test_bad_input_raises_value_error(native):
         chain.stiffness = np.full((2, 3), 1.0)
     with pytest.raises(native.InvalidInput):
         native.IKChain(np.array([np.eye(4)] * 3), [1.0, 1.0, 1.0]).forward(np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("method", ["dls", "right_pinv", "left_pinv", "sdls"])
+def test_jacobian_solver_is_solve_jacobian_prepared(native, rng, method):
+    # Reused across targets and starts, with the options set field by field: the same
+    # angles as solve_jacobian with those keywords; tuples and arrays are the same target.
+    rest, lengths = random_rest(rng, 7)
+    chain = native.IKChain(rest, lengths)
+    options = native.JacobianOptions()
+    options.method, options.iterations, options.tolerance, options.rest_pull = method, 60, 1e-6, 0.2
+    options.max_target_step = 0.5
+    assert (options.method, options.iterations, options.rest_angles) == (method, 60, None)
+    solver = native.JacobianSolver(chain, options)
+    assert solver.options.method == method and solver.chain.bones == 7
+    for i in range(20):
+        target = chain.forward(rng.uniform(-1, 1, (7, 3)))[-1]
+        start = rng.uniform(-0.5, 0.5, (7, 3)) if i % 2 else None
+        got = solver.solve(tuple(target.tolist()) if i % 3 else target, start)
+        want = native.solve_jacobian(chain, target, start, method=method, iterations=60, tolerance=1e-6,
+                                     rest_pull=0.2, max_target_step=0.5)
+        np.testing.assert_array_equal(got.angles, want.angles)
+        assert (got.error, got.iterations, got.converged) == (want.error, want.iterations, want.converged)
+        # The error is what mathutils says it is.
+        assert abs(np.linalg.norm(mathutils_joints(rest, lengths, got.angles)[-1] - target) - got.error) < TOL * 10
+
+
+def test_jacobian_solver_bad_input(native):
+    chain = native.IKChain(np.array([np.eye(4)] * 2), [1.0, 1.0])
+    options = native.JacobianOptions()
+    with pytest.raises(ValueError):
+        options.method = "newton"
+    options.rest_pull = 3.0
+    with pytest.raises(native.InvalidInput):
+        native.JacobianSolver(chain, options)                # checked once, here
+    options.rest_pull, options.rest_angles = 0.0, np.zeros((3, 3))
+    with pytest.raises(native.InvalidInput):
+        native.JacobianSolver(chain, options)                # rest_angles for 3 bones
+    solver = native.JacobianSolver(chain)
+    for bad in ((np.nan, 0.0, 0.0), (1.0, 2.0), "abc"):
+        with pytest.raises((ValueError, TypeError)):
+            solver.solve(bad)
+    with pytest.raises(native.InvalidInput):
+        solver.solve((1.0, 0.0, 0.0), np.zeros((3, 3)))
+    assert solver.solve((1.0, 0.5, 0.0)).converged

@@ -68,3 +68,30 @@ TEST(ik_forward_kinematics, bad_input_throws) {
   zero.length(0) = 0;
   EXPECT_THROW(ik::forward_kinematics<double>(zero, Vector::Zero(9), P), invalid_input);
 }
+
+// Angles far from 0, on the quadrant boundaries of the sine/cosine reduction (multiples of
+// pi/2 and just off them), and beyond 1e5 (where libm takes over): the same joints as the
+// AngleAxis products.
+TEST(ik_forward_kinematics, large_and_boundary_angles) {
+  std::mt19937 gen(5);
+  const double specials[] = {0.0, pi / 4, pi / 2, -pi / 2, pi, -pi, 3 * pi / 2, 2 * pi, 1e-300, 123.0 * pi / 2};
+  for (int n = 0; n < 200; ++n) {
+    const Chain c = random_chain(gen, 1 + n % 25, Joints::free, 1.0, 0.5);
+    Vector angles = random_angles(gen, c, pi);
+    for (Eigen::Index k = 0; k < angles.size(); ++k) {
+      switch ((n + k) % 5) {
+        case 0: angles(k) = specials[(n + k) % 10] + (k % 2 ? 1e-12 : 0.0); break;
+        case 1: angles(k) += 2 * pi * std::round(uniform(gen, -50, 50)); break;
+        case 2: angles(k) = uniform(gen, -1e4, 1e4); break;
+        case 3: if (n % 7 == 0) angles(k) = uniform(gen, 2e5, 1e7) * (k % 2 ? 1 : -1); break;
+        default: break;
+      }
+    }
+    ik::Pose<double> pose;
+    ik::forward_kinematics<double>(c, angles, pose);
+    // The reference reduces the angles itself (std::sin/cos inside AngleAxis): allow for
+    // the ulps of a 1e7 angle.
+    const double tol = angles.cwiseAbs().maxCoeff() > 1e5 ? 1e-8 : 1e-11;
+    EXPECT_LT((pose.joints.transpose() - reference_joints(c, angles)).cwiseAbs().maxCoeff(), tol) << n;
+  }
+}

@@ -238,3 +238,71 @@ TEST(ik_jacobian_ik, bad_input_throws) {
   bad.limited(0) = true;
   EXPECT_THROW(ik::jacobian_ik<double>(bad, t, Vector(), {}), invalid_input);
 }
+
+// A JacobianSolver reused across targets, starts and both target kinds gives exactly what
+// one jacobian_ik call per solve gives: no state carries over from one solve to the next.
+TEST(ik_jacobian_ik, prepared_solver_matches_one_call_per_solve) {
+  std::mt19937 gen(13);
+  for (Method m : methods)
+    for (double pull : {0.0, 0.3}) {
+      const Chain c = random_chain(gen, 12, Joints::mixed);
+      ik::JacobianOptions<double> o;
+      o.method = m;
+      o.rest_pull = pull;
+      o.tolerance = 1e-4 * ik::reach(c);
+      ik::JacobianSolver<double> solver(c, o);
+      for (int n = 0; n < 40; ++n) {
+        const Vector start = n % 2 ? random_angles(gen, c) : Vector();
+        const Vector goal = random_angles(gen, c);
+        Eigen::Affine3d last;
+        const Eigen::Vector3d target = reference_joints(c, goal, &last).bottomRows<1>().transpose();
+        std::optional<Eigen::Matrix3d> rotation;
+        if (n % 3 == 0) rotation = last.linear();
+        const auto a = solver.solve(target, start, rotation);
+        const auto b = ik::jacobian_ik<double>(c, target, start, o, rotation);
+        EXPECT_EQ((a.angles - b.angles).cwiseAbs().maxCoeff(), 0.0) << name(m) << " " << n;
+        EXPECT_EQ(a.iterations, b.iterations);
+        EXPECT_EQ(a.error, b.error);
+        EXPECT_EQ(a.converged, b.converged);
+      }
+    }
+}
+
+TEST(ik_jacobian_ik, prepared_solver_checks_chain_and_options_once) {
+  std::mt19937 gen(14);
+  const Chain c = random_chain(gen, 3, Joints::free);
+  ik::JacobianOptions<double> o;
+  o.rest_pull = 2;
+  EXPECT_THROW((ik::JacobianSolver<double>{c, o}), invalid_input);
+  Chain bad = c;
+  bad.length(1) = 0;
+  EXPECT_THROW(ik::JacobianSolver<double>{bad}, invalid_input);
+  ik::JacobianSolver<double> solver(c);
+  EXPECT_THROW(solver.solve(Eigen::Vector3d(std::nan(""), 0, 0), Vector()), invalid_input);
+  EXPECT_THROW(solver.solve(Eigen::Vector3d(1, 0, 0), Vector::Zero(5)), invalid_input);
+  // Still usable after a refused call.
+  EXPECT_TRUE(std::isfinite(solver.solve(Eigen::Vector3d(0.5, 0.5, 0), Vector()).error));
+}
+
+// Long, nearly straight chains and targets near the rest pose (a rig's tail or spine, the
+// add-on's benchmark): a step that overshoots is retried with half the step it took, so
+// that no solve spends iterations rejecting the same too-long step.
+TEST(ik_jacobian_ik, rejected_steps_shrink_at_once) {
+  std::mt19937 gen(15);
+  for (int bones : {30, 100}) {
+    const Chain c = curved_chain(bones, 5.0);
+    ik::JacobianOptions<double> o;
+    o.tolerance = 1e-5;  // the add-on's default
+    int worst = 0, total = 0, converged = 0;
+    for (int n = 0; n < 60; ++n) {
+      const Vector goal = random_angles(gen, c, std::min(0.6, 3.0 / bones));
+      const auto r = ik::jacobian_ik<double>(c, reference_end(c, goal), Vector(), o);
+      worst = std::max(worst, r.iterations);
+      total += r.iterations;
+      converged += r.converged;
+    }
+    EXPECT_EQ(converged, 60) << bones;
+    EXPECT_LE(worst, 8) << bones;
+    std::printf("jacobian dls %d bones near rest: %.2f iterations on average, %d at most\n", bones, total / 60.0, worst);
+  }
+}

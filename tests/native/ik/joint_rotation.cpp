@@ -79,3 +79,22 @@ TEST(ik_joint_rotation, angles_round_trip_near_previous) {
     EXPECT_LT((b - a).norm(), 1e-6) << a.transpose() << " -> " << b.transpose();
   }
 }
+
+// More joints than one block of the batch sine/cosine (32), angles of every size.
+TEST(ik_joint_rotation, batch_quaternions_many_joints) {
+  std::mt19937 gen(5);
+  const int joints = 77;
+  Vector angles(3 * joints);
+  for (int k = 0; k < 3 * joints; ++k) angles(k) = k % 4 == 0 ? uniform(gen, -1e3, 1e3) : uniform(gen, -7, 7);
+  angles(5) = 3e6;  // beyond the reduction's range
+  Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> Q(joints, 4);
+  ik::joint_quaternions<double>(angles, Q);
+  for (int i = 0; i < joints; ++i) {
+    const double x = angles(3 * i) / 2, y = angles(3 * i + 1) / 2, z = angles(3 * i + 2) / 2;
+    // qx qz qy by Eigen's own product.
+    const Eigen::Quaterniond q = Eigen::Quaterniond(std::cos(x), std::sin(x), 0, 0) *
+                                 Eigen::Quaterniond(std::cos(z), 0, 0, std::sin(z)) *
+                                 Eigen::Quaterniond(std::cos(y), 0, std::sin(y), 0);
+    EXPECT_LT((Q.row(i).transpose() - Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())).cwiseAbs().maxCoeff(), 1e-13) << i;
+  }
+}
