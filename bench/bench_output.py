@@ -144,6 +144,17 @@ def lattice_modifier(n):
     return median_ms(once, repeat=9, warmup=2)
 
 
+def armature_modifier(n):
+    """Blender's Armature modifier (4 bones, 4 influences a vertex), a pose change to
+    the evaluated mesh: the skinning issue's baseline, next to the output path alone."""
+    import bench_skin
+    scenes.fresh()
+    obj, arm = bench_skin.scene(n, 4)
+    obj.modifiers.new("Armature", 'ARMATURE').object = arm
+    step = [0]
+    return median_ms(lambda: (bench_skin._poke(arm, step), scenes.evaluated_count(obj)), repeat=9, warmup=2)
+
+
 def run(ctx):
     sizes = (10_000, 100_000) if ctx.quick else (10_000, 100_000, 1_000_000)
     for n in sizes:
@@ -152,4 +163,11 @@ def run(ctx):
                          ("offset attribute + geometry nodes", offset_attribute),
                          ("mesh cache file", mesh_cache_file),
                          ("offsets in a vertex-only holder mesh (chosen)", holder_mesh)):
-            ctx.record("output path: " + name, n, fn(n), "blender lattice modifier 4x4x4", baseline)
+            ms = fn(n)
+            ctx.record("output path: " + name, n, ms, "blender lattice modifier 4x4x4", baseline)
+            if fn is holder_mesh:
+                chosen = ms
+        # The chosen path alone (no deformer computed) against Blender's whole Armature
+        # evaluation: the floor under Marionette's skinning end to end.
+        ctx.record("output path (holder) alone", n, chosen, "blender armature modifier 4 bones, whole evaluation",
+                   armature_modifier(n))
