@@ -7,7 +7,9 @@ depsgraph_update_post handler (solve and pose write), and Blender evaluates agai
 within the same update because the handler tagged the armature. Both sides solve
 from the rest pose every time; the targets are reachable (tips of random poses).
 Final errors (tip to target, from Blender's evaluated pose bones) are the worst
-over the timed moves.
+over the timed moves. The native solve row (solve.solve_native, as the handler calls
+it) is set against the solve's share of Blender's update (constraint on minus muted)
+and records the solver's iterations (mean and most over the timed solves).
 """
 import os
 import sys
@@ -102,14 +104,14 @@ def marionette(n, targets, repeat):
     from marionette.ik import solve
     state, chain = solve._states[(arm.name, 0)], arm.marionette_ik.chains[0]
     local = [np.array(arm.matrix_world.inverted() @ p) for p in targets]
-    k = [0]
+    k, iterations = [0], []
 
     def native_solve():
-        solve.solve_native(state, chain, local[k[0] % len(local)], None)
+        iterations.append(solve.solve_native(state, chain, local[k[0] % len(local)], None).iterations)
         k[0] += 1
 
     native_ms = median_ms(native_solve, repeat=max(repeat, 25), warmup=3)
-    return measured, native_ms, solver
+    return measured, native_ms, solver, (float(np.mean(iterations)), int(max(iterations)))
 
 
 def blender_ik(n, targets, repeat):
@@ -142,7 +144,7 @@ def run(ctx):
     for n in sizes:
         repeat = 3 if ctx.quick else (7 if n >= 100 else 15)
         targets = _targets(n, repeat + 2)
-        ours, native_ms, solver = marionette(n, targets, repeat)
+        ours, native_ms, solver, (mean_its, max_its) = marionette(n, targets, repeat)
         theirs, muted_ms = blender_ik(n, targets, repeat)
         name = solver.lower()
         for (case, (o_ms, o_err), (b_ms, b_err)) in zip(("move target -> pose evaluated", "frame_set, keyed target"),
@@ -152,7 +154,8 @@ def run(ctx):
                        blender_muted_ms=round(muted_ms, 4))
         # The native solve against the solve's share of Blender's update (constraint on minus muted).
         ctx.record("ik %s native solve" % name, n, native_ms, "blender ik share (update minus muted update)",
-                   max(theirs[0][0] - muted_ms, 1e-4), ours_error=_err(ours[0][1]), blender_error=_err(theirs[0][1]))
+                   max(theirs[0][0] - muted_ms, 1e-4), ours_error=_err(ours[0][1]), blender_error=_err(theirs[0][1]),
+                   iterations_mean=round(mean_its, 2), iterations_max=max_its)
         if n > 2:
             # Out of reach (1.6 times the chain's length away): the best error is that distance
             # minus the reach; the *_excess fields are what each side ends beyond it.

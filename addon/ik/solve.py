@@ -17,6 +17,7 @@ from . import pose, rig
 
 JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
 TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
+MAX_TARGET_STEP = 1.0  # live Jacobian solves: the largest step, a fraction of the reach
 
 
 class _State:
@@ -64,6 +65,9 @@ def prepare(state, chain):
         options = native.JacobianOptions()
         options.method = JACOBIAN_METHODS[chain.solver]
         options.iterations, options.tolerance, options.rest_pull = chain.iterations, chain.tolerance, chain.rest_pull
+        # Every solve starts from rest (or straightened): no path to follow, so the whole error
+        # is one step; backtracking halves steps that overshoot (~10% fewer iterations).
+        options.max_target_step = MAX_TARGET_STEP
         jacobian = native.JacobianSolver(state.model, options)
     state.prepared = (chain.solver, jacobian)
     return state.prepared

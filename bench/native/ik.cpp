@@ -91,7 +91,7 @@ void BM_ik_limb(benchmark::State& state) {
 
 // The add-on's case (bench/bench_ik.py): a gently curving connected chain of total length 5
 // up +Z, targets at the tips of random poses with angles within +-min(0.6, 3 / N), tolerance
-// 1e-5 (the chain setting's default), solved by a prepared JacobianSolver as the add-on does.
+// 1e-5 (the chain setting's default), solved by a prepared JacobianSolver with the add-on's options.
 Case curved_case(int bones) {
   std::mt19937 gen(bones);
   const double spread = std::min(0.6, 3.0 / bones), step = 5.0 / bones;
@@ -124,6 +124,7 @@ void BM_ik_dls_addon(benchmark::State& state) {
   const Case c = curved_case(int(state.range(0)));
   ik::JacobianOptions<double> o;
   o.tolerance = 1e-5;
+  o.max_target_step = 1.0;  // solve.MAX_TARGET_STEP
   ik::JacobianSolver<double> solver(c.chain, o);
   size_t t = 0;
   long iterations = 0, converged = 0, solves = 0;

@@ -4,6 +4,7 @@
 // for a float 3-vector right-hand side as an out-of-bounds read.
 #pragma GCC diagnostic ignored "-Warray-bounds"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/QR>
@@ -45,6 +46,7 @@ class Solver {
     J_.resize(K, m);
     weight_.resize(m);
     for (Eigen::Index j = 0; j < m; ++j) weight_(j) = T(1) - chain.stiffness(free_[j]);
+    stiff_ = (weight_.array() != T(1)).any();
     active_ = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(m, true);
     y_.resize(m);
     z_.resize(m);
@@ -124,7 +126,7 @@ class Solver {
       const Vec3<T> a = pose_.axes.col(k);
       J_.col(j).template head<3>() = a.cross(end - pose_.joints.col(k / 3));
       if constexpr (K == 6) J_.col(j).template tail<3>() = a * (o_.orientation_weight * reach_);
-      J_.col(j) *= weight_(j);
+      if (stiff_) J_.col(j) *= weight_(j);
     }
     active_.setConstant(true);
   }
@@ -170,12 +172,24 @@ class Solver {
   }
 
   // J J^T = U diag(s2) U^T; pinv_(i) = 1 / s2(i) above the cut-off, else 0.
-  void decompose() {
+  // vectors: U too (else only the eigenvalues s2, and JJt_).
+  void decompose(bool vectors = true) {
     // J J^T as a sum of outer products: for a 3-row J, Eigen's GEMM costs more than the sum.
-    TaskMatrix JJt = TaskMatrix::Zero();
-    for (Eigen::Index j = 0; j < J_.cols(); ++j) JJt.noalias() += J_.col(j) * J_.col(j).transpose();
-    if constexpr (K == 3) eig_.computeDirect(JJt);
-    else eig_.compute(JJt);
+    if constexpr (K == 3) {  // the 6 distinct entries, in scalars
+      T xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+      const T* c = J_.data();
+      for (Eigen::Index j = 0; j < J_.cols(); ++j, c += 3) {
+        xx += c[0] * c[0], xy += c[0] * c[1], xz += c[0] * c[2];
+        yy += c[1] * c[1], yz += c[1] * c[2], zz += c[2] * c[2];
+      }
+      JJt_ << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    } else {
+      JJt_.setZero();
+      for (Eigen::Index j = 0; j < J_.cols(); ++j) JJt_.noalias() += J_.col(j) * J_.col(j).transpose();
+    }
+    const int what = vectors ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly;
+    if constexpr (K == 3) eig_.computeDirect(JJt_, what);
+    else eig_.compute(JJt_, what);
     s2_ = eig_.eigenvalues().cwiseMax(T(0));
     const T cut = (o_.rcond * o_.rcond) * s2_.maxCoeff();
     for (int i = 0; i < K; ++i) pinv_(i) = s2_(i) > cut && s2_(i) > T(0) ? T(1) / s2_(i) : T(0);
@@ -189,7 +203,9 @@ class Solver {
 
   void solve(const Task& dx) {
     const bool need_eig = o_.method != JacobianMethod::left_pinv || o_.rest_pull > T(0);
-    if (need_eig) decompose();
+    // Plain DLS needs U only when some damped eigenvalue falls below the cut-off.
+    const bool vectors = o_.method != JacobianMethod::dls || o_.rest_pull > T(0);
+    if (need_eig) decompose(vectors);
     switch (o_.method) {
       case JacobianMethod::left_pinv:
         cod_->setThreshold(o_.rcond);
@@ -213,6 +229,13 @@ class Solver {
         Task d;
         const T cut = (o_.rcond * o_.rcond) * s2_.maxCoeff();
         for (int i = 0; i < K; ++i) d(i) = s2_(i) + lambda2 > cut && s2_(i) + lambda2 > T(0) ? T(1) / (s2_(i) + lambda2) : T(0);
+        if (!vectors && (d.array() > T(0)).all()) {
+          // All kept: U diag(d) U^T = (J J^T + lambda^2 I)^-1, positive definite.
+          const Task c = (JJt_ + lambda2 * TaskMatrix::Identity()).llt().solve(dx);
+          y_.noalias() = J_.transpose() * c;
+          break;
+        }
+        if (!vectors) decompose(true);
         apply(dx, d, y_);
         break;
       }
@@ -270,11 +293,13 @@ class Solver {
   std::vector<Eigen::Index> free_;  // the unlocked DOFs, J's columns
   Vector<T> weight_, y_, z_, work_, column_norm_, rest_, kept_;
   Eigen::Array<bool, Eigen::Dynamic, 1> active_;
+  bool stiff_ = false;  // some weight is not 1
   Jacobian J_;
   Task dx_;
   T error_ = 0, angle_error_ = 0, merit_ = 0;
   static constexpr T min_trust = T(1) / T(1 << 20);
   Pose<T> pose_;
+  TaskMatrix JJt_;
   Eigen::SelfAdjointEigenSolver<TaskMatrix> eig_;
   Task s2_, pinv_;
   std::optional<Eigen::CompleteOrthogonalDecomposition<Jacobian>> cod_;  // left_pinv only
