@@ -50,11 +50,21 @@ class Layout:
         rows = np.arange(len(modes))
         is_q = np.array([m == 'QUATERNION' for m in modes], dtype=bool)
         is_aa = np.array([m == 'AXIS_ANGLE' for m in modes], dtype=bool)
-        self.q_rows, self.q_bones = rows[is_q], self.bones[is_q]
-        self.aa_rows, self.aa_bones = rows[is_aa], self.bones[is_aa]
+        self.q_rows, self.q_bones = _as_slice(rows[is_q]), _as_slice(self.bones[is_q])
+        self.aa_rows, self.aa_bones = _as_slice(rows[is_aa]), _as_slice(self.bones[is_aa])
         self.euler = [(j, indices[j], m) for j, m in enumerate(modes) if m not in ROTATION_PROPERTY]
 
 
+def _as_slice(index):
+    """A slice for consecutive indices (numpy then takes a view, not a copy), None for none."""
+    if not len(index):
+        return None
+    if np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
+
+
+_ONES4 = np.ones(4)
 _layouts = {}  # (indices, modes) -> Layout
 
 
@@ -95,13 +105,13 @@ def write(obj, indices, angles, quaternions, known=None):
         lay, old = known.layout, known.arrays
     new = [None if a is None else a.copy() for a in old]
     quat, euler, aa = new
-    if len(lay.q_rows) or len(lay.aa_rows):
+    if lay.q_rows is not None or lay.aa_rows is not None:
         q = np.asarray(quaternions, dtype=np.float64)
-        if len(lay.q_rows):
+        if lay.q_rows is not None:
             qq = q[lay.q_rows]
-            qq[np.einsum("ij,ij->i", qq, quat[lay.q_bones]) < 0] *= -1.0  # keep the current hemisphere
-            quat[lay.q_bones] = qq
-        if len(lay.aa_rows):
+            flip = ((qq * quat[lay.q_bones]) @ _ONES4) < 0  # keep the current hemisphere
+            quat[lay.q_bones] = np.where(flip[:, None], -qq, qq) if flip.any() else qq
+        if lay.aa_rows is not None:
             aa[lay.aa_bones] = axis_angle(q[lay.aa_rows])
     for j, i, mode in lay.euler:
         euler[i] = Euler(angles[j], 'YZX').to_matrix().to_euler(mode, Euler(euler[i]))

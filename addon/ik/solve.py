@@ -130,7 +130,7 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     try:
         if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
             bones = None
-            rig.check_goals(obj, set(state.bones), chain)
+            rig.check_goals(obj, state.bone_index, chain)
         else:
             bones = rig.check(obj, chain)
     except rig.ChainError as ex:
@@ -152,7 +152,10 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
     root = rig.root_frame(arm, obj.pose.bones[state.bones[0]], posed)
     root_key = tuple(map(tuple, root))
-    signature = (_settings_key(chain), root_key, target, pole)
+    # A setting changed by hand or by animation updates the armature (_changed tags it), so
+    # while it is not updated the settings are those of the last signature.
+    same_settings = pose_unchanged and state.signature is not None
+    signature = (state.signature[0] if same_settings else _settings_key(chain), root_key, target, pole)
     if state.signature == signature and not force:
         if not pose_unchanged:
             now = pose.current(obj, state.indices, state.stored)
