@@ -103,14 +103,16 @@ def marionette(n, targets, repeat):
     measured = _measure(arm, target, targets, repeat)
     from marionette.ik import solve
     state, chain = solve._states[(arm.name, 0)], arm.marionette_ik.chains[0]
-    local = [np.array(arm.matrix_world.inverted() @ p) for p in targets]
-    k, iterations = [0], []
+    # Armature-space (x, y, z) tuples, as update_chain passes them (rig.goal_position).
+    local = [(arm.matrix_world.inverted() @ p)[:] for p in targets]
+    k, results = [0], []
 
     def native_solve():
-        iterations.append(solve.solve_native(state, chain, local[k[0] % len(local)], None).iterations)
+        results.append(solve.solve_native(state, chain, local[k[0] % len(local)], None))
         k[0] += 1
 
     native_ms = median_ms(native_solve, repeat=max(repeat, 25), warmup=3)
+    iterations = [r.iterations for r in results]
     return measured, native_ms, solver, (float(np.mean(iterations)), int(max(iterations)))
 
 

@@ -9,7 +9,7 @@ solve and no write, so our own writes do not trigger another round).
 import math
 
 import numpy as np
-from mathutils import Euler, Matrix, Vector
+from mathutils import Matrix, Vector
 
 from .. import native
 from ..stack.evaluation_context import evaluated
@@ -51,7 +51,7 @@ class _Straight:
 
     def __init__(self, model, angles, target):
         self.angles = angles
-        self.rotations = np.array([Euler(a, 'YZX').to_quaternion()[:] for a in angles])
+        self.rotations = native.joint_quaternions(angles)
         self.error = float(np.linalg.norm(model.forward(angles)[-1] - target))
         self.iterations, self.converged = 0, False
 
@@ -219,7 +219,7 @@ def trajectory(obj, index, samples, max_step=0.05):
 
 def write_angles(obj, index, angles):
     """Pose chain `index` of obj at (N, 3) joint angles (a baked trajectory frame)."""
-    quaternions = [Euler(a, 'YZX').to_quaternion()[:] for a in angles]
+    quaternions = native.joint_quaternions(np.asarray(angles, dtype=np.float64))
     pose.write(obj, _states[(obj.name, index)].indices, angles, quaternions)
 
 

@@ -15,6 +15,7 @@
 #include "marionette/ik/forward_kinematics.h"
 #include "marionette/ik/jacobian.h"
 #include "marionette/ik/jacobian_ik.h"
+#include "marionette/ik/joint_rotation.h"
 #include "marionette/ik/limb_ik.h"
 
 namespace py = pybind11;
@@ -317,6 +318,18 @@ rest_pull:       null-space gain in [0, 1]: (J^+ J - I)(theta - theta0) pulls to
                  on until every step is below rest_tolerance.
 Locked DOFs keep their start values; limits are kept by the clamping loop; stiffness weights
 the columns by (1 - stiffness). Returns an IKResult.)doc");
+
+  m.def(
+      "joint_quaternions",
+      [](const py::object& angles) {
+        auto b = bind::batch<double>(angles, {3}, "angles");
+        const Vector flat = Eigen::Map<const Vector>(b.rows.data(), b.rows.size());
+        Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> q(b.size(), 4);
+        ik::joint_quaternions<double>(flat, q);
+        const Vector out = Eigen::Map<const Vector>(q.data(), q.size());
+        return as_rows(out, 4);
+      },
+      "angles"_a, "(N, 4) unit quaternions (w, x, y, z) of (N, 3) joint angles: Euler((x, y, z), 'YZX').");
 
   using Options = ik::JacobianOptions<double>;
   py::class_<Options>(m, "JacobianOptions", R"doc(

@@ -237,3 +237,16 @@ def test_jacobian_solver_bad_input(native):
     with pytest.raises(native.InvalidInput):
         solver.solve((1.0, 0.0, 0.0), np.zeros((3, 3)))
     assert solver.solve((1.0, 0.5, 0.0)).converged
+
+
+def test_joint_quaternions_are_blender_eulers(native, rng):
+    angles = rng.uniform(-7, 7, (40, 3))
+    angles[:5] = rng.uniform(-1e3, 1e3, (5, 3))
+    angles = angles.astype(np.float32).astype(np.float64)  # mathutils keeps float32 angles
+    q = native.joint_quaternions(angles)
+    for a, got in zip(angles, q):
+        want = Euler(a.tolist(), 'YZX').to_quaternion()
+        assert min(np.abs(np.array(want) - got).max(), np.abs(np.array(want) + got).max()) < 1e-6
+    assert native.joint_quaternions(angles[0]).shape == (1, 4)
+    with pytest.raises(ValueError):
+        native.joint_quaternions(np.zeros((2, 2)))
