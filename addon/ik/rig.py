@@ -8,10 +8,8 @@ frame is its parent's evaluated pose matrix carried to the root's rest head
 the solver writes, so a solve never invalidates its own signature. Pose scale on
 chain bones is not modelled (lengths are rest lengths).
 """
-import math
-
 import numpy as np
-from mathutils import Matrix, Vector
+from mathutils import Matrix
 
 from .. import native
 
@@ -201,33 +199,6 @@ def armature_key(obj):
         coll.foreach_get(name, buf)
         parts.append(buf.tobytes())
     return b"".join(parts)
-
-
-def hangs(rest, lengths):
-    """Matrices T(0, l_{i-1}, 0) rest_i: bone i's rest head frame in bone i - 1's head frame."""
-    return [None] + [Matrix.Translation((0.0, float(lengths[i - 1]), 0.0)) @ Matrix(rest[i].tolist())
-                     for i in range(1, len(lengths))]
-
-
-def straightened(root, hang, locked, target):
-    """(N, 3) joint angles that turn every bone, in order, to point from its head at target,
-    without twist: for a target out of reach the best pose there is (connected chains) and
-    the start a solver needs, which crawls out of the singular straight pose only slowly.
-    root: the rigid root frame (Matrix); hang: from hangs(); locked (N, 3): those DOFs stay
-    0 (the rest start the solve would have had). In mathutils: a few products per bone."""
-    target = Vector(target)
-    angles = np.zeros((len(hang), 3))
-    F = root.copy()
-    for i, H in enumerate(hang):
-        if i:
-            F = F @ H
-        v = (F.to_3x3().transposed() @ (target - F.translation)).normalized()
-        # R e_y = v with R = Rx(x) Rz(z): v = (-sin z, cos z cos x, cos z sin x).
-        x, z = math.atan2(v.z, v.y), -math.asin(max(-1.0, min(1.0, v.x)))
-        angles[i] = (x, 0.0, z)
-        F = F @ (Matrix.Rotation(x, 4, 'X') @ Matrix.Rotation(z, 4, 'Z'))
-    angles[np.asarray(locked)] = 0.0
-    return angles
 
 
 def rigid(M):

@@ -23,7 +23,7 @@ MAX_TARGET_STEP = 1.0  # live Jacobian solves: the largest step, a fraction of t
 class _State:
     """What was last solved and written for one chain."""
     __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
-                 "result", "stored", "frames", "connected", "hang", "root_rigid", "origin", "reach", "prepared",
+                 "result", "stored", "frames", "connected", "root_rigid", "origin", "reach", "prepared",
                  "bone_index")
 
 
@@ -77,7 +77,7 @@ def solve_native(state, chain, target, pole):
     """The IKResult of one solve of `state`'s model with the chain's settings (as of the last
     prepare); target, pole: (3,) tuples or arrays, or None. Iterative solvers start from the
     rest pose, or, for a target out of reach, from the chain straightened toward it
-    (rig.straightened), which is the answer itself when the bones are connected and have no
+    (native.straightened), which is the answer itself when the bones are connected and have no
     locks or limits."""
     solver, jacobian = state.prepared or prepare(state, chain)
     model = state.model
@@ -86,7 +86,7 @@ def solve_native(state, chain, target, pole):
                                  tolerance=chain.tolerance)
     start = None
     if math.dist(target, state.origin) >= state.reach:
-        start = rig.straightened(state.root_rigid, state.hang, state.settings["lock_ik_%s"], target)
+        start = native.straightened(model, target)
         if state.connected and not (state.settings["lock_ik_%s"].any() or state.settings["use_ik_limit_%s"].any()):
             return _Straight(model, start, target)  # already the best pose there is
     if solver == 'CCD':
@@ -143,7 +143,6 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         state.indices = [obj.pose.bones.find(b.name) for b in bones]
         state.rest, state.lengths = rig.rest_transforms(bones)
         state.connected = bool(np.abs(state.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * state.lengths.sum())
-        state.hang = rig.hangs(state.rest, state.lengths)
         state.settings = rig.ik_settings(bones)
         state.signature, state.prepared, state.stored = None, None, None
         state.bone_index = {name: j for j, name in enumerate(state.bones)}

@@ -17,6 +17,7 @@
 #include "marionette/ik/jacobian_ik.h"
 #include "marionette/ik/joint_rotation.h"
 #include "marionette/ik/limb_ik.h"
+#include "marionette/ik/straightened.h"
 
 namespace py = pybind11;
 namespace bind = marionette::bind;
@@ -318,6 +319,17 @@ rest_pull:       null-space gain in [0, 1]: (J^+ J - I)(theta - theta0) pulls to
                  on until every step is below rest_tolerance.
 Locked DOFs keep their start values; limits are kept by the clamping loop; stiffness weights
 the columns by (1 - stiffness). Returns an IKResult.)doc");
+
+  m.def(
+      "straightened",
+      [](const Chain& c, const py::object& target) {
+        const Vec3 t = point_arg(target, "target");
+        return as_rows(ik::straightened<double>(c, t), 3);
+      },
+      "chain"_a, "target"_a, R"doc(
+(N, 3) angles that point every bone in turn, root first, from its head at target (3,),
+without twist; locked DOFs 0. For a target out of reach the best pose there is (connected
+chains: every joint on the root-target line), and the start iterative solvers need there.)doc");
 
   m.def(
       "joint_quaternions",

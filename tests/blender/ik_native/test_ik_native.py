@@ -250,3 +250,20 @@ def test_joint_quaternions_are_blender_eulers(native, rng):
     assert native.joint_quaternions(angles[0]).shape == (1, 4)
     with pytest.raises(ValueError):
         native.joint_quaternions(np.zeros((2, 2)))
+
+
+def test_straightened_points_every_bone_at_the_target(native, rng):
+    rest, lengths = random_rest(rng, 6, offset=0.0)
+    chain = native.IKChain(rest, lengths)
+    root = chain.forward()[0]
+    u = Vector(rng.normal(size=3)).normalized()
+    target = root + np.array(u) * chain.reach * 1.5
+    angles = native.straightened(chain, tuple(target))
+    assert angles.shape == (6, 3) and not angles[:, 1].any()  # no twist
+    # Out of reach and connected: every joint on the root-target line (mathutils FK).
+    for p in mathutils_joints(rest, lengths, angles):
+        d = Vector(p - root)
+        assert (d - u * u.dot(d)).length < TOL * chain.reach
+    assert abs(u.dot(Vector(mathutils_joints(rest, lengths, angles)[-1] - root)) - chain.reach) < TOL * chain.reach
+    with pytest.raises(ValueError):
+        native.straightened(chain, (np.nan, 0.0, 0.0))
