@@ -15,6 +15,7 @@
 #include "marionette/ik/forward_kinematics.h"
 #include "marionette/ik/jacobian_ik.h"
 #include "marionette/ik/limb_ik.h"
+#include "../../tests/native/ik/curved_chain.h"
 
 namespace {
 
@@ -25,24 +26,30 @@ struct Case {
   std::vector<Eigen::Vector3d> targets;
 };
 
+// 64 targets: the end effector at random angles within +-spread.
+Case with_targets(ik::Chain<double> chain, std::mt19937& gen, double spread) {
+  std::uniform_real_distribution<double> angle(-spread, spread);
+  Case c{std::move(chain), {}};
+  ik::Pose<double> pose;
+  for (int t = 0; t < 64; ++t) {
+    ik::Vector<double> a(c.chain.dofs());
+    for (auto& x : a) x = angle(gen);
+    ik::forward_kinematics<double>(c.chain, a, pose);
+    c.targets.push_back(pose.end());
+  }
+  return c;
+}
+
 Case make_case(int bones) {
   std::mt19937 gen(bones);
-  std::uniform_real_distribution<double> angle(-0.8, 0.8), length(0.5, 1.5);
+  std::uniform_real_distribution<double> length(0.5, 1.5);
   ik::MatrixRows<double> rest = ik::MatrixRows<double>::Zero(bones, 16);
   ik::Vector<double> lengths(bones);
   for (int i = 0; i < bones; ++i) {
     Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(rest.row(i).data()).setIdentity();
     lengths(i) = length(gen);
   }
-  Case c{ik::make_chain<double>(rest, lengths), {}};
-  ik::Pose<double> pose;
-  for (int t = 0; t < 64; ++t) {
-    ik::Vector<double> a(3 * bones);
-    for (auto& x : a) x = angle(gen);
-    ik::forward_kinematics<double>(c.chain, a, pose);
-    c.targets.push_back(pose.end());
-  }
-  return c;
+  return with_targets(ik::make_chain<double>(rest, lengths), gen, 0.8);
 }
 
 template <typename Solve>
@@ -94,30 +101,7 @@ void BM_ik_limb(benchmark::State& state) {
 // 1e-5 (the chain setting's default), solved by a prepared JacobianSolver with the add-on's options.
 Case curved_case(int bones) {
   std::mt19937 gen(bones);
-  const double spread = std::min(0.6, 3.0 / bones), step = 5.0 / bones;
-  std::uniform_real_distribution<double> angle(-spread, spread);
-  ik::MatrixRows<double> frames(bones, 16);
-  Eigen::Vector3d head = Eigen::Vector3d::Zero();
-  for (int i = 0; i < bones; ++i) {
-    const double heading = 0.15 * std::sin(1.7 * (i + 1));
-    const Eigen::Vector3d y = Eigen::Vector3d(std::sin(heading), 0.3 * std::sin(heading), std::cos(heading)).normalized();
-    // A rest frame with Y along the bone (the rotation taking +Y there along the shortest arc).
-    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), y).toRotationMatrix();
-    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
-    M.topLeftCorner<3, 3>() = R;
-    M.topRightCorner<3, 1>() = head;
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(frames.row(i).data()) = M;
-    head += y * step;
-  }
-  Case c{ik::chain_from_rest_frames<double>(frames, ik::Vector<double>::Constant(bones, step)), {}};
-  ik::Pose<double> pose;
-  for (int t = 0; t < 64; ++t) {
-    ik::Vector<double> a(3 * bones);
-    for (auto& x : a) x = angle(gen);
-    ik::forward_kinematics<double>(c.chain, a, pose);
-    c.targets.push_back(pose.end());
-  }
-  return c;
+  return with_targets(marionette::ik_testing::curved_chain(bones, 5.0), gen, std::min(0.6, 3.0 / bones));
 }
 
 void BM_ik_dls_addon(benchmark::State& state) {

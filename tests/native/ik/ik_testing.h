@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "curved_chain.h"
 #include "marionette/ik/chain.h"
 #include "marionette/ik/solve_result.h"
 
@@ -36,24 +37,6 @@ enum class Joints {
   mixed,    // free ball joints, hinges about X (Y, Z locked) limited mostly to one side like
             // knees, and limited ball joints with Y locked
 };
-
-// A connected chain of n bones of total length `length` up +Z whose heading swings by
-// 0.15 sin(1.7 i) from bone to bone (the add-on benchmark's rig, bench/bench_ik.py): nearly
-// straight, so targets near its rest pose sit close to the singular direction.
-inline Chain curved_chain(int n, double length) {
-  ik::MatrixRows<double> frames(n, 16);
-  Eigen::Vector3d head = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const double h = 0.15 * std::sin(1.7 * (i + 1));
-    const Eigen::Vector3d y = Eigen::Vector3d(std::sin(h), 0.3 * std::sin(h), std::cos(h)).normalized();
-    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
-    M.topLeftCorner<3, 3>() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), y).toRotationMatrix();
-    M.topRightCorner<3, 1>() = head;
-    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(frames.row(i).data()) = M;
-    head += y * (length / n);
-  }
-  return ik::chain_from_rest_frames<double>(frames, Vector::Constant(n, length / n));
-}
 
 inline const char* joint_kind(Joints j) {
   return j == Joints::free ? " free" : j == Joints::limited ? " limited" : " mixed";
