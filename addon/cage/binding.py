@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 from .. import native
+from ..matrices import matrix_rows
 from ..stack.evaluation_context import evaluated
 from . import topology
 from .topology import TopologyError
@@ -29,9 +30,6 @@ SUFFIXES = ("_face", "_uv", "_offset", "_weight")
 CHUNK = 1 << 16
 stats = {"binds": 0, "loads": 0}
 
-
-def matrix_rows(matrix):
-    return np.array(matrix, dtype=np.float64)
 
 
 def cage_positions(obj, cage):

@@ -8,6 +8,7 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
+from ..matrices import matrix_rows
 from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
@@ -22,6 +23,8 @@ _grid_bounds = {}  # (lattice name, points) -> rest grid (min, max), read outsid
 def grid_bounds(lattice_obj):
     """(min, max) corners of the lattice's rest grid, lattice-local.
 
+    The rest grid is regular and axis-aligned (co = f + i d per axis), so its
+    first and last points are opposite corners: two reads, not #P.
     Blender 3.4 returns garbage for LatticePoint.co while the lattice is in
     Edit Mode (its getter indexes the wrong point array), so the bounds are
     read in Object Mode and remembered; Blender spaces new grids one unit
@@ -30,10 +33,9 @@ def grid_bounds(lattice_obj):
     dims = (lat.points_u, lat.points_v, lat.points_w)
     key = (lat.name, dims)
     if not lat.is_editmode:
-        rest = np.empty(len(lat.points) * 3, dtype=np.float32)
-        lat.points.foreach_get("co", rest)
-        rest = rest.reshape(-1, 3).astype(np.float64)
-        _grid_bounds[key] = (rest.min(axis=0), rest.max(axis=0))
+        points = lat.points
+        first, last = np.array(points[0].co, dtype=np.float64), np.array(points[len(points) - 1].co, dtype=np.float64)
+        _grid_bounds[key] = (np.minimum(first, last), np.maximum(first, last))
     if key not in _grid_bounds:
         half = 0.5 * (np.array(dims, dtype=np.float64) - 1)
         return -half, half
@@ -51,8 +53,7 @@ def deformed_points(lattice_obj):
 
 
 def mesh_to_lattice(obj, lattice_obj):
-    return np.array(evaluated(lattice_obj).matrix_world.inverted_safe() @ evaluated(obj).matrix_world,
-                    dtype=np.float64)
+    return matrix_rows(evaluated(lattice_obj).matrix_world.inverted_safe() @ evaluated(obj).matrix_world)
 
 
 class FFDKind(DeformerKind):

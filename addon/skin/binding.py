@@ -13,6 +13,7 @@ parented to its armature, the usual rig, behaves the same either way).
 import numpy as np
 
 from .. import native
+from ..matrices import matrix_rows
 from ..stack.evaluate import inputs_of
 from ..stack.inputs import table_rows
 from ..stack.evaluation_context import evaluated
@@ -21,9 +22,6 @@ from ..stack.evaluation_context import evaluated
 def deform_bones(armature_obj):
     return [b for b in armature_obj.data.bones if b.use_deform]
 
-
-def matrix_rows(matrix):
-    return np.array(matrix, dtype=np.float64)
 
 
 def bind_inverses(obj, armature_obj, bones):

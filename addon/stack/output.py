@@ -105,9 +105,10 @@ def _socket(mod):
     return mod.node_group.inputs[1].identifier
 
 
-def holder(obj, create=True):
-    """The vertex-only mesh object holding obj's offsets, made to fit obj."""
-    mod = modifier(obj, create=create)
+def holder(obj, create=True, mod=None):
+    """The vertex-only mesh object holding obj's offsets, made to fit obj
+    (mod: obj's Marionette modifier, when the caller has it)."""
+    mod = mod or modifier(obj, create=create)
     if mod is None:
         return None
     key = _socket(mod)
@@ -134,7 +135,7 @@ def holder(obj, create=True):
 def write(obj, offsets):
     """Show positions = input + offsets (#V by 3 float32) on obj."""
     mod = modifier(obj)
-    mesh = holder(obj).data
+    mesh = holder(obj, mod=mod).data
     mesh.vertices.foreach_set("co", offsets.reshape(-1))
     if not (mod.show_viewport and mod.show_render):
         mod.show_viewport = mod.show_render = True
