@@ -1,8 +1,8 @@
 """Blendshapes evaluated before Blender's evaluation (stack/handlers.py,
 blendshape/predict.py): frame changes with F-curve modifiers, subframes and
 slider clamping, values set from Python, and the cases that fall back to
-evaluating after Blender (drivers, NLA, a handler changing a value after the
-guess), each against Blender's own shape-key mix; and `blender -b -a` renders
+evaluating after Blender (drivers, NLA, other deformer kinds in the stack, a
+handler changing a value after the guess), each against Blender's own shape-key mix; and `blender -b -a` renders
 against a render of Blender's mix without the add-on."""
 import bpy
 import numpy as np
@@ -88,6 +88,14 @@ def test_nla_strips_fall_back_to_evaluating_after_blender(face):
     for frame in (4, 11, 20):
         evaluations, prepared, declined = step(lambda: bpy.context.scene.frame_set(frame))
         assert (evaluations, prepared) == (1, 0) and declined >= 1
+        assert_matches_blender(face)
+
+
+def test_stacks_with_other_kinds_fall_back_to_evaluating_after_blender(face):
+    add_blendshapes(face)
+    assert bpy.ops.marionette.ffd_add(resolution=(2, 2, 2)) == {'FINISHED'}  # an untouched lattice: identity
+    for frame in (3, 8):
+        assert step(lambda: bpy.context.scene.frame_set(frame))[:2] == (1, 0)
         assert_matches_blender(face)
 
 
