@@ -33,8 +33,8 @@ void CageSurface::set_controls(const Eigen::Ref<const Points>& controls) {
           "cage: expected " + std::to_string(family_->num_controls()) + " control points, got " +
               std::to_string(controls.rows()));
   require(controls.allFinite(), "cage: control points contain NaN or infinite values");
-  // A plain row loop: Eigen would run this small product on OpenMP threads,
-  // whose start-up costs milliseconds when the cores are shared (inside Blender).
+  // A plain serial row loop: the product is small (a cage's patch points), and
+  // waking threads for it cost more than it saved inside Blender.
   const SparseRows& S = family_->patch_points();
   patch_points_.resize(S.rows(), 3);
   for (Eigen::Index r = 0; r < S.rows(); ++r) {
