@@ -52,14 +52,13 @@ Case make_case(int bones) {
   return with_targets(ik::make_chain<double>(rest, lengths), gen, 0.8);
 }
 
+// Times solve(target) over c's targets in turn; records mean iterations and convergence.
 template <typename Solve>
-void run(benchmark::State& state, Solve&& solve) {
-  const Case c = make_case(int(state.range(0)));
-  const double tolerance = 1e-4 * ik::reach(c.chain);
+void run_case(benchmark::State& state, const Case& c, Solve&& solve) {
   size_t t = 0;
   long iterations = 0, converged = 0, solves = 0;
   for (auto _ : state) {
-    const auto r = solve(c.chain, c.targets[t++ % c.targets.size()], tolerance);
+    const auto r = solve(c.targets[t++ % c.targets.size()]);
     benchmark::DoNotOptimize(r.angles.data());
     iterations += r.iterations;
     converged += r.converged;
@@ -67,6 +66,13 @@ void run(benchmark::State& state, Solve&& solve) {
   }
   state.counters["iterations"] = double(iterations) / double(solves);
   state.counters["converged"] = double(converged) / double(solves);
+}
+
+template <typename Solve>
+void run(benchmark::State& state, Solve&& solve) {
+  const Case c = make_case(int(state.range(0)));
+  const double tolerance = 1e-4 * ik::reach(c.chain);
+  run_case(state, c, [&](const Eigen::Vector3d& target) { return solve(c.chain, target, tolerance); });
 }
 
 void BM_ik_ccd(benchmark::State& state) {
@@ -110,17 +116,7 @@ void BM_ik_dls_addon(benchmark::State& state) {
   o.tolerance = 1e-5;
   o.max_target_step = 1.0;  // solve.MAX_TARGET_STEP
   ik::JacobianSolver<double> solver(c.chain, o);
-  size_t t = 0;
-  long iterations = 0, converged = 0, solves = 0;
-  for (auto _ : state) {
-    const auto r = solver.solve(c.targets[t++ % c.targets.size()], ik::Vector<double>());
-    benchmark::DoNotOptimize(r.angles.data());
-    iterations += r.iterations;
-    converged += r.converged;
-    ++solves;
-  }
-  state.counters["iterations"] = double(iterations) / double(solves);
-  state.counters["converged"] = double(converged) / double(solves);
+  run_case(state, c, [&](const Eigen::Vector3d& target) { return solver.solve(target, ik::Vector<double>()); });
 }
 
 #define MARIONETTE_IK_SIZES ->Arg(2)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond)

@@ -105,6 +105,27 @@ def evaluated_in_subprocess(blend, object_name, frame=None, addon=False):
         os.remove(out)
 
 
+def save_render_scene(path, eye, target, resolution):
+    """Save the current file at `path` set up for a quick render: a camera at `eye`
+    looking at `target` (Vectors), a sun, Cycles at 1 sample without denoising
+    (Debian's build has none), `resolution` pixels square. Returns path."""
+    from mathutils import Matrix
+    scene = bpy.context.scene
+    cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
+    scene.collection.objects.link(cam)
+    cam.matrix_world = Matrix.Translation(eye) @ (target - eye).to_track_quat('-Z', 'Y').to_matrix().to_4x4()
+    scene.camera = cam
+    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", 'SUN'))
+    scene.collection.objects.link(sun)
+    sun.rotation_euler = (0.6, 0.2, 0.4)
+    scene.render.engine = 'CYCLES'
+    scene.cycles.samples = 1
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x = scene.render.resolution_y = resolution
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    return path
+
+
 def render_animation(blend, out_dir, addon, frames=(1, 10)):
     """`blender -b FILE -a` as a render farm runs it, with or without Marionette;
     returns {frame: RGBA pixels} for the first and last of `frames`."""

@@ -6,9 +6,9 @@ handler changing a value after the guess), each against Blender's own shape-key 
 against a render of Blender's mix without the add-on."""
 import bpy
 import numpy as np
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
-from conftest import evaluated_positions, render_animation
+from conftest import evaluated_positions, render_animation, save_render_scene
 from test_blendshape import add_blendshapes, blender_mix, face  # noqa: F401  (face is a fixture)
 
 
@@ -67,16 +67,21 @@ def test_values_set_from_python_evaluate_once(face):
     assert_matches_blender(face)
 
 
+def assert_frames_evaluate_after_blender(obj, frames):
+    """Each frame_set declines to predict, evaluates once (after Blender) and matches Blender's mix."""
+    for frame in frames:
+        evaluations, prepared, declined = step(lambda: bpy.context.scene.frame_set(frame))
+        assert (evaluations, prepared) == (1, 0) and declined >= 1
+        assert_matches_blender(obj)
+
+
 def test_drivers_fall_back_to_evaluating_after_blender(face):
     add_blendshapes(face)
     driven = face.data.shape_keys.key_blocks["E"].driver_add("value")
     driven.driver.type = 'SCRIPTED'
     driven.driver.expression = "frame / 12"  # a simple expression: no Python needed
     bpy.context.view_layer.update()
-    for frame in (2, 6, 9):
-        evaluations, prepared, declined = step(lambda: bpy.context.scene.frame_set(frame))
-        assert (evaluations, prepared) == (1, 0) and declined >= 1
-        assert_matches_blender(face)
+    assert_frames_evaluate_after_blender(face, (2, 6, 9))
 
 
 def test_nla_strips_fall_back_to_evaluating_after_blender(face):
@@ -85,10 +90,7 @@ def test_nla_strips_fall_back_to_evaluating_after_blender(face):
     strip = adt.nla_tracks.new().strips.new("visemes", 1, adt.action)
     strip.scale, strip.repeat = 1.5, 2.0  # the action's frames are not the scene's
     adt.action = None
-    for frame in (4, 11, 20):
-        evaluations, prepared, declined = step(lambda: bpy.context.scene.frame_set(frame))
-        assert (evaluations, prepared) == (1, 0) and declined >= 1
-        assert_matches_blender(face)
+    assert_frames_evaluate_after_blender(face, (4, 11, 20))
 
 
 def test_stacks_with_other_kinds_fall_back_to_evaluating_after_blender(face):
@@ -119,7 +121,6 @@ def _render_scene(face_obj, tmp_path, ours):
         add_blendshapes(face_obj)
     noise = curve(face_obj, "AI").modifiers.new('NOISE')
     noise.strength, noise.scale = 1.5, 3.0
-    scene = bpy.context.scene
     for o in bpy.data.objects:
         if o.type == 'MESH':
             o.hide_render = o != face_obj
@@ -127,20 +128,7 @@ def _render_scene(face_obj, tmp_path, ours):
     target = sum(corners, Vector()) / 8
     size = max((c - target).length for c in corners)
     eye = target + Vector((0.0, -3.0, 0.8)) * size
-    cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
-    scene.collection.objects.link(cam)
-    cam.matrix_world = Matrix.Translation(eye) @ (target - eye).to_track_quat('-Z', 'Y').to_matrix().to_4x4()
-    scene.camera = cam
-    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", 'SUN'))
-    scene.collection.objects.link(sun)
-    sun.rotation_euler = (0.6, 0.2, 0.4)
-    scene.render.engine = 'CYCLES'
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x = scene.render.resolution_y = 32
-    path = str(tmp_path / ("ours.blend" if ours else "theirs.blend"))
-    bpy.ops.wm.save_as_mainfile(filepath=path)
-    return path
+    return save_render_scene(str(tmp_path / ("ours.blend" if ours else "theirs.blend")), eye, target, 32)
 
 
 def test_rendered_frames_match_blenders_shape_keys(open_fixture, tmp_path):

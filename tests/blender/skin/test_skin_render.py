@@ -2,9 +2,9 @@
 add-on) against Blender's Armature modifier twin (without it)."""
 import bpy
 import numpy as np
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
-from conftest import make_active, render_animation
+from conftest import make_active, render_animation, save_render_scene
 
 
 def _scene(open_fixture, tmp_path, shown):
@@ -17,22 +17,8 @@ def _scene(open_fixture, tmp_path, shown):
             o.hide_render = o.name != shown
     expected = bpy.data.objects["expected_skin_lbs"]
     expected.matrix_world = obj.matrix_world  # the same place, so the images compare
-    scene = bpy.context.scene
-    cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
-    scene.collection.objects.link(cam)
-    eye, target = Vector((4.5, -4.5, 2.5)), Vector((0.4, -0.3, 1.2))
-    cam.matrix_world = Matrix.Translation(eye) @ (target - eye).to_track_quat('-Z', 'Y').to_matrix().to_4x4()
-    scene.camera = cam
-    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", 'SUN'))
-    scene.collection.objects.link(sun)
-    sun.rotation_euler = (0.6, 0.2, 0.4)
-    scene.render.engine = 'CYCLES'
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x = scene.render.resolution_y = 24
-    path = str(tmp_path / (shown + ".blend"))
-    bpy.ops.wm.save_as_mainfile(filepath=path)
-    return path
+    return save_render_scene(str(tmp_path / (shown + ".blend")), Vector((4.5, -4.5, 2.5)),
+                             Vector((0.4, -0.3, 1.2)), 24)
 
 
 def test_rendered_frames_match_blenders_armature_modifier(open_fixture, tmp_path):
