@@ -31,7 +31,6 @@ CHUNK = 1 << 16
 stats = {"binds": 0, "loads": 0}
 
 
-
 def cage_positions(obj, cage):
     """#C by 3 float64 cage vertex positions in obj's space, from the evaluated
     cage (its shape keys, armature, Edit Mode moves); the original mesh's when

@@ -23,7 +23,6 @@ def deform_bones(armature_obj):
     return [b for b in armature_obj.data.bones if b.use_deform]
 
 
-
 def bind_inverses(obj, armature_obj, bones):
     """#B by 4 by 4 B_i^-1 for `bones`, from the objects' current placement."""
     arm_world = matrix_rows(evaluated(armature_obj).matrix_world)

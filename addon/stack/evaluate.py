@@ -94,7 +94,7 @@ def _reused(obj, what, like):
     return buffer
 
 
-def _live(d):
+def live(d):
     return d.enabled and d.strength > 0.0
 
 
@@ -109,9 +109,9 @@ def run(obj, positions, deformers, fresh=True, reuse=False):
     cache = inputs_of(obj)
     current = positions
     applied = 0
-    last = max((i for i, d in enumerate(deformers) if _live(d)), default=-1) if reuse else -1
+    last = max((i for i, d in enumerate(deformers) if live(d)), default=-1) if reuse else -1
     for i, d in enumerate(deformers):
-        if not _live(d):
+        if not live(d):
             continue
         kind = kinds.get(d.kind)
         problem = check(obj, d, kind)

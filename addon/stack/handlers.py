@@ -95,8 +95,10 @@ def _prepare(scene, graph, time):
                 # Mode changes and first sightings are the post handler's (it forgets caches).
                 if obj.mode == 'EDIT' or _modes.get(obj.name) != obj.mode or obj.marionette.baked:
                     continue
-                active = [d for d in obj.marionette.deformers if d.enabled and d.strength > 0.0]
-                if not active or _animates_stack(obj):
+                active = [d for d in obj.marionette.deformers if evaluate.live(d)]
+                # Kinds without prepare() decline at once: skip their stacks before reading anything.
+                if not active or not all(kinds.can_prepare(kinds.get(d.kind)) for d in active) or \
+                        _animates_stack(obj):
                     continue
                 inputs = evaluate.inputs_of(obj)
                 keys_before = inputs.key_signature(obj)

@@ -41,6 +41,11 @@ def get(kind_id):
     return load()[kind_id]
 
 
+def can_prepare(kind):
+    """True when the kind implements prepare() (the base class always declines)."""
+    return type(kind).prepare is not DeformerKind.prepare
+
+
 def enum_items():
     return [(k.id, k.label, k.label + " deformer", k.icon, i) for i, k in enumerate(load().values())]
 
