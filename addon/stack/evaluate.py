@@ -75,7 +75,7 @@ def signature(obj):
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
                       d.control.name if d.control else None,
-                      kind.signature(obj, d) if d.enabled and d.strength > 0 and check(obj, d, kind) is None else None))
+                      kind.signature(obj, d) if live(d) and check(obj, d, kind) is None else None))
     return tuple(parts)
 
 
