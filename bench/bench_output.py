@@ -117,14 +117,15 @@ def mesh_cache_file(n):
 def holder_mesh(n):
     from marionette.stack import output
     obj, co = _setup(n)
-    offsets = np.zeros((len(co) // 3, 3), np.float32)
-    output.write(obj, offsets)
+    rest = co.reshape(-1, 3)
+    result = rest.copy()
+    output.write(obj, result, rest)
     step = [0]
 
     def once():
         step[0] += 1
-        offsets[:] = 1e-3 * (step[0] % 5 + 1)
-        output.write(obj, offsets)
+        np.add(rest, np.float32(1e-3 * (step[0] % 5 + 1)), out=result)
+        output.write(obj, result, rest)
         scenes.evaluated_count(obj)
     return median_ms(once, repeat=9, warmup=2)
 
@@ -162,7 +163,7 @@ def run(ctx):
         for name, fn in (("vertex coordinates", vertex_coordinates), ("shape key", shape_key),
                          ("offset attribute + geometry nodes", offset_attribute),
                          ("mesh cache file", mesh_cache_file),
-                         ("offsets in a vertex-only holder mesh (chosen)", holder_mesh)):
+                         ("positions in a vertex-only holder mesh (chosen)", holder_mesh)):
             ms = fn(n)
             ctx.record("output path: " + name, n, ms, "blender lattice modifier 4x4x4", baseline)
             if fn is holder_mesh:

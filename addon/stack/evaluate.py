@@ -53,8 +53,7 @@ def forget(obj=None):
         _inputs.pop(name, None)
         _signatures.pop(name, None)
         _results.pop(name, None)
-        for what in ("result", "offsets"):
-            _buffers.pop((name, what), None)
+        _buffers.pop((name, "result"), None)
     for kind in kinds.load().values():
         kind.forget(obj)
 
@@ -70,7 +69,7 @@ def signature(obj):
     """Everything the result depends on, except the rest mesh (checked apart)."""
     stack = obj.marionette
     parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj),
-             tuple(obj.vertex_groups.keys())]
+             tuple(obj.vertex_groups.keys()), output.kind_for(obj)]
     for d in stack.deformers:
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
@@ -163,7 +162,7 @@ def evaluate(obj, force=False):
     result, applied = run(obj, positions, obj.marionette.deformers, fresh=False, reuse=True)
     _results[obj.name] = result
     if applied:
-        output.write(obj, np.subtract(result, positions, out=_reused(obj, "offsets", result)))
+        output.write(obj, result, positions)
     else:
         output.mute(obj)
     return True

@@ -13,15 +13,22 @@ evaluated mesh being ready; bench/bench_output.py repeats it):
 
 Anything written into the deformed object's own mesh makes Blender copy that
 whole mesh (edges, faces, UVs...) on the next evaluation, which at 1M costs
-more than Blender's entire Lattice evaluation. So the offsets (deformed minus
-input, per vertex) live in a second mesh, the *holder*: vertices only, no
-object in any collection, referenced by a Geometry Nodes modifier "Marionette"
-at the top of the deformed object's stack. Its node group samples the
-holder's vertex positions by index and adds them to the position. Writing the
-holder re-copies only its 12 bytes per vertex, and the deformed object
+more than Blender's entire Lattice evaluation. So the result lives in a
+second mesh, the *holder*: vertices only, no object in any collection,
+referenced by a Geometry Nodes modifier "Marionette" at the top of the
+deformed object's stack. Its node group samples the holder's vertex
+positions by index and sets them as the positions. Writing the holder
+re-copies only its 12 bytes per vertex, and the deformed object
 re-evaluates through the depsgraph relation, the cheap path Blender's own
 deform modifiers take. A Mesh Cache file is as fast at 1M but slower below,
-and lives outside the .blend. So:
+and lives outside the .blend.
+
+The holder holds the result itself, not offsets to add: Set Position with an
+Offset cost Blender 0.09-0.12 ms more at 10k and 0.5 ms more at 100k than
+with a Position (gn variants, same process; equal at 1M), and a Switch node
+choosing between the two cost as much again. Only when the user moves the
+modifier below another one, whose result it must keep, does it switch to a
+second group that adds offsets. So:
   - the rest mesh (vertex positions, shape keys, weights) is never written;
   - the order is shape keys -> Marionette deformers -> Blender's modifiers;
   - Edit Mode edits the rest shape (the modifier is hidden in Edit Mode);
@@ -35,20 +42,25 @@ import bpy
 import numpy as np
 
 MODIFIER = "Marionette"
-NODE_GROUP = "Marionette Output"
-HOLDER_PREFIX = "Marionette offsets "
+NODE_GROUP = "Marionette Output"                  # the holder holds the result
+OFFSETS_GROUP = "Marionette Output (offsets)"     # it holds result - input
+GROUP_KIND = "marionette_output"                  # on our groups: POSITIONS or OFFSETS
+POSITIONS, OFFSETS = "positions", "offsets"
+HOLDER_PREFIX = "Marionette output "
 
 
-def node_group():
-    """The shared node group: Set Position(offset = holder position at this index)."""
-    group = bpy.data.node_groups.get(NODE_GROUP)
-    if group is not None and group.bl_idname == 'GeometryNodeTree' and len(group.inputs) == 2:
+def node_group(kind=POSITIONS):
+    """The shared node group: Set Position(position, or offset, = holder position at this index)."""
+    name = NODE_GROUP if kind == POSITIONS else OFFSETS_GROUP
+    group = bpy.data.node_groups.get(name)
+    if group is not None and group.bl_idname == 'GeometryNodeTree' and group.get(GROUP_KIND) == kind:
         return group
     if group is not None:
-        group.name = NODE_GROUP + " (old)"
-    group = bpy.data.node_groups.new(NODE_GROUP, 'GeometryNodeTree')
+        group.name = name + " (old)"  # an older version's group (files from before positions)
+    group = bpy.data.node_groups.new(name, 'GeometryNodeTree')
+    group[GROUP_KIND] = kind
     group.inputs.new('NodeSocketGeometry', "Geometry")
-    group.inputs.new('NodeSocketObject', "Offsets")
+    group.inputs.new('NodeSocketObject', "Offsets" if kind == OFFSETS else "Positions")
     group.outputs.new('NodeSocketGeometry', "Geometry")
     nodes, links = group.nodes, group.links
     inp, out = nodes.new('NodeGroupInput'), nodes.new('NodeGroupOutput')
@@ -65,7 +77,7 @@ def node_group():
     links.new(position.outputs[0], vector_in)
     links.new(index.outputs[0], sample.inputs["Index"])
     links.new(inp.outputs[0], move.inputs["Geometry"])
-    links.new(vector_out, move.inputs["Offset"])
+    links.new(vector_out, move.inputs["Offset" if kind == OFFSETS else "Position"])
     links.new(move.outputs[0], out.inputs[0])
     for node, x, y in ((inp, -600, 0), (info, -400, -150), (position, -400, -350), (index, -400, -450),
                        (sample, -200, -150), (move, 0, 0), (out, 200, 0)):
@@ -73,15 +85,25 @@ def node_group():
     return group
 
 
+def kind_for(obj):
+    """POSITIONS while the Marionette modifier is first in obj's stack, or not
+    made yet (it is made first): its input is then the stack's input, which
+    the deformers read. OFFSETS once the user moved it below another one."""
+    return POSITIONS if obj.modifiers.find(MODIFIER) <= 0 else OFFSETS
+
+
 def modifier(obj, create=True):
     """The object's Marionette modifier, created first in the stack if asked."""
+    return _modifier(obj, create)[0]
+
+
+def _modifier(obj, create):
+    """(obj's Marionette modifier or None, the kind of its node group)."""
     mod = obj.modifiers.get(MODIFIER)
     if mod is not None and mod.type == 'NODES':
-        if mod.node_group is None or len(mod.node_group.inputs) != 2:
-            _upgrade(obj, mod)
-        return mod
+        return mod, _fit(obj, mod)
     if not create:
-        return None
+        return None, None
     mod = obj.modifiers.new(MODIFIER, 'NODES')
     mod.node_group = node_group()
     mod.show_in_editmode = False
@@ -90,15 +112,26 @@ def modifier(obj, create=True):
     while obj.modifiers.find(mod.name) > 0:
         with bpy.context.temp_override(object=obj):
             bpy.ops.object.modifier_move_up(modifier=mod.name)
-    return mod
+    return mod, POSITIONS
 
 
-def _upgrade(obj, mod):
-    """A file saved before the holder existed (offsets in a mesh attribute)."""
-    mod.node_group = node_group()
+def _fit(obj, mod):
+    """Give mod the node group its place in the stack needs (and upgrade older
+    files: offsets in a mesh attribute, or a group of an older version);
+    returns the group's kind. The holder stays; the next write refills it."""
+    kind = kind_for(obj)
+    group = mod.node_group
+    if group is not None and group.get(GROUP_KIND) == kind:
+        return kind
+    held = mod.get(_socket(mod)) if group is not None and len(group.inputs) == 2 else None
+    mod.node_group = node_group(kind)
+    if held is not None:
+        mod[_socket(mod)] = held
+        mod.node_group = mod.node_group  # rebuild the depsgraph relations (see holder)
     old = obj.data.attributes.get("marionette_offset")
     if old is not None:
         obj.data.attributes.remove(old)
+    return kind
 
 
 def _socket(mod):
@@ -106,7 +139,7 @@ def _socket(mod):
 
 
 def holder(obj, create=True, mod=None):
-    """The vertex-only mesh object holding obj's offsets, made to fit obj
+    """The vertex-only mesh object holding obj's result, made to fit obj
     (mod: obj's Marionette modifier, when the caller has it)."""
     mod = mod or modifier(obj, create=create)
     if mod is None:
@@ -132,11 +165,14 @@ def holder(obj, create=True, mod=None):
     return held
 
 
-def write(obj, offsets):
-    """Show positions = input + offsets (#V by 3 float32) on obj."""
-    mod = modifier(obj)
+def write(obj, result, input):
+    """Show result (#V by 3 float32) on obj; input: what the stack started from,
+    the positions the Marionette modifier receives while it is first."""
+    mod, kind = _modifier(obj, True)
     mesh = holder(obj, mod=mod).data
-    mesh.vertices.foreach_set("co", offsets.reshape(-1))
+    if kind == OFFSETS:
+        result = np.subtract(result, input)
+    mesh.vertices.foreach_set("co", result.reshape(-1))
     if not (mod.show_viewport and mod.show_render):
         mod.show_viewport = mod.show_render = True
     mesh.update_tag()

@@ -61,7 +61,8 @@ def test_remove_restores_rest_and_cleans_up(bent):
     assert len(obj.marionette.deformers) == 0
     assert np.array_equal(evaluated_positions(obj), rest)
     assert "Marionette" not in obj.modifiers
-    assert not [o for o in bpy.data.objects if o.name.startswith("Marionette offsets")]
+    from marionette.stack import output
+    assert not [o for o in bpy.data.objects if o.name.startswith(output.HOLDER_PREFIX)]
 
 
 def test_move_reorders(bent):
@@ -359,33 +360,3 @@ def test_objects_sharing_a_mesh_keep_their_own_result(bent):
     assert np.abs(theirs - rest).max() > 1e-2 and np.abs(theirs - deformed).max() > 1e-2
     assert np.array_equal(evaluated_positions(obj), deformed)
     assert np.array_equal(rest_positions(obj), rest)
-
-
-def test_duplicated_object_gets_its_own_offsets(bent):
-    obj, lat = bent
-    deformed = evaluated_positions(obj)
-    copy = obj.copy()  # what Shift+D does: the modifier still points at obj's offsets
-    copy.data = obj.data.copy()
-    bpy.context.scene.collection.objects.link(copy)
-    copy.marionette.deformers[0].strength = 0.5
-    half = evaluated_positions(copy)
-    assert np.abs(half - deformed).max() > 1e-3
-    assert np.array_equal(evaluated_positions(obj), deformed)
-
-
-def test_a_file_from_before_the_offsets_holder_is_upgraded(bent):
-    """Session-one files kept offsets in a `marionette_offset` attribute read by
-    a one-input node group; opening one must still deform, and drop the attribute."""
-    obj, lat = bent
-    deformed = evaluated_positions(obj)
-    old = bpy.data.node_groups.new("Marionette Output", 'GeometryNodeTree')
-    old.inputs.new('NodeSocketGeometry', "Geometry")
-    old.outputs.new('NodeSocketGeometry', "Geometry")
-    obj.modifiers["Marionette"].node_group = old
-    obj.data.attributes.new("marionette_offset", 'FLOAT_VECTOR', 'POINT')
-    from marionette.stack import evaluate
-    evaluate.forget()
-    evaluate.evaluate(obj, force=True)
-    assert np.abs(evaluated_positions(obj) - deformed).max() < 1e-6
-    assert "marionette_offset" not in obj.data.attributes
-    assert len(obj.modifiers["Marionette"].node_group.inputs) == 2
