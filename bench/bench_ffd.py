@@ -28,7 +28,7 @@ def blender_lattice(n, points, stacked=1, deforming=True):
     return median_ms(lambda: (_poke(lat, step), scenes.evaluated_count(obj)), repeat=9, warmup=2)
 
 
-def side_by_side(n, points, repeat=15):
+def side_by_side(n, points, repeat=None):
     """(ours, Blender's) median ms, measured alternately in one scene: two copies
     of the mesh, one with Marionette's FFD and one with Blender's Lattice
     modifier, each on its own lattice; each poke re-evaluates only its own object."""
@@ -39,8 +39,12 @@ def side_by_side(n, points, repeat=15):
     stack_ops.add_deformer(ours_obj, 'FFD', "FFD", ours_lat)
     theirs_obj.modifiers.new("Lattice", 'LATTICE').object = theirs_lat
     steps = ([0], [0])
+    # A millisecond apiece below 100k: many rounds, and a long warm-up (the first
+    # evaluations build Blender's node-tree and Python caches).
+    small = n <= 100_000
     return alternating_ms(lambda: (_poke(ours_lat, steps[0]), scenes.evaluated_count(ours_obj)),
-                          lambda: (_poke(theirs_lat, steps[1]), scenes.evaluated_count(theirs_obj)), repeat)
+                          lambda: (_poke(theirs_lat, steps[1]), scenes.evaluated_count(theirs_obj)),
+                          repeat or (41 if small else 15), warmup=10 if small else 2)
 
 
 def kernel(native, n, points):

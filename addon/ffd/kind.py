@@ -17,7 +17,7 @@ from .settings import MarionetteFFDSettings
 MIN_POINTS, MAX_POINTS = 2, 64
 
 
-_grid_bounds = {}  # (lattice name, points) -> rest grid (min, max), read outside Edit Mode
+_grid_bounds = {}  # (lattice name, points) -> (corners, min, max) of the rest grid, read outside Edit Mode
 
 
 def grid_bounds(lattice_obj):
@@ -34,12 +34,16 @@ def grid_bounds(lattice_obj):
     key = (lat.name, dims)
     if not lat.is_editmode:
         points = lat.points
-        first, last = np.array(points[0].co, dtype=np.float64), np.array(points[len(points) - 1].co, dtype=np.float64)
-        _grid_bounds[key] = (np.minimum(first, last), np.maximum(first, last))
+        first, last = points[0].co[:], points[len(points) - 1].co[:]
+        corners = (tuple(map(min, first, last)), tuple(map(max, first, last)))
+        known = _grid_bounds.get(key)
+        if known is None or known[0] != corners:  # arrays made once per change, not per read
+            _grid_bounds[key] = (corners, np.array(corners[0], dtype=np.float64),
+                                 np.array(corners[1], dtype=np.float64))
     if key not in _grid_bounds:
         half = 0.5 * (np.array(dims, dtype=np.float64) - 1)
         return -half, half
-    return _grid_bounds[key]
+    return _grid_bounds[key][1:]
 
 
 def deformed_points(lattice_obj):

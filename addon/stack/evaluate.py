@@ -14,6 +14,11 @@ _signatures = {}  # object name -> signature of its last evaluation
 _results = {}     # object name -> last evaluated positions (#V by 3 float32)
 _buffers = {}     # (object name, what) -> an array reused by every evaluation (see _reused)
 stats = {"evaluations": 0}
+# Names of the objects whose every live deformer's kind can evaluate before
+# Blender (kind.prepare), as of their last evaluation: the pre handlers look
+# at these alone. A stale entry costs nothing but a fallback to evaluating
+# after Blender (which always checks), so a stack edit is seen at its next evaluation.
+preparable = set()
 _pass = [0]       # numbers evaluations, so that a kind's signature and deform can share work
 _memo = {}        # (object name, deformer name, what) -> (pass, value)
 def new_pass():
@@ -50,6 +55,7 @@ def forget(obj=None):
     names = [obj.name] if obj is not None else list(_inputs)
     _memo.clear()
     for name in names:
+        preparable.discard(name)
         _inputs.pop(name, None)
         _signatures.pop(name, None)
         _results.pop(name, None)
@@ -109,10 +115,12 @@ def run(obj, positions, deformers, fresh=True, reuse=False):
     current = positions
     applied = 0
     last = max((i for i, d in enumerate(deformers) if live(d)), default=-1) if reuse else -1
+    all_prepare = last >= 0
     for i, d in enumerate(deformers):
         if not live(d):
             continue
         kind = kinds.get(d.kind)
+        all_prepare = all_prepare and kinds.can_prepare(kind)
         problem = check(obj, d, kind)
         weights = None
         if problem is None:
@@ -136,6 +144,8 @@ def run(obj, positions, deformers, fresh=True, reuse=False):
             out += current
         current = out
         applied += 1
+    if reuse:  # the object's own stack (evaluate), not a part of it
+        (preparable.add if all_prepare else preparable.discard)(obj.name)
     return current, applied
 
 

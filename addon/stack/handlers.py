@@ -91,7 +91,10 @@ def _prepare(scene, graph, time):
     _keys_moved.clear()
     try:
         with evaluation_context.using(graph):
-            for obj in _stack_objects(scene):
+            for name in tuple(evaluate.preparable):
+                obj = scene.objects.get(name)
+                if not evaluate.has_stack(obj):
+                    continue
                 # Mode changes and first sightings are the post handler's (it forgets caches).
                 if obj.mode == 'EDIT' or _modes.get(obj.name) != obj.mode or obj.marionette.baked:
                     continue
@@ -148,12 +151,14 @@ def on_frame_change(scene, depsgraph=None):
 
 @persistent
 def on_frame_change_pre(scene, _depsgraph=None):
-    _prepare(scene, _scene_graph(scene), _scene_time(scene))
+    if evaluate.preparable:  # (else nothing to do: skip even finding the depsgraph)
+        _prepare(scene, _scene_graph(scene), _scene_time(scene))
 
 
 @persistent
 def on_depsgraph_update_pre(scene, depsgraph=None):
-    _prepare(scene, depsgraph or _scene_graph(scene), None)
+    if evaluate.preparable:
+        _prepare(scene, depsgraph or _scene_graph(scene), None)
 
 
 @persistent

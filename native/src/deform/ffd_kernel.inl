@@ -1,5 +1,5 @@
 // The FFD kernel proper, included by ffd.cpp once per instruction set (plain
-// x86-64 and AVX2+FMA), each time inside its own namespace that defines
+// x86-64, AVX2+FMA and AVX-512), each time inside its own namespace that defines
 // kVecBytes (the native vector width); it uses Lattice<A> and kMaxPoints from
 // ffd.cpp. Not a public header.
 //
@@ -8,8 +8,8 @@
 // per lane, so the work vectorises whatever the (runtime) degrees are.
 
 // Vectors per coordinate in a step: two, so each broadcast control value feeds
-// two multiply-adds.
-constexpr int NV = 2;
+// two multiply-adds; one for 512-bit vectors (as fast, and half the registers).
+constexpr int NV = kVecBytes >= 64 ? 1 : 2;
 
 template <typename A>
 struct Simd {

@@ -2,8 +2,8 @@
 // interpolation, the falloff profile) and against an independent long-double
 // reference: the classic Sederberg-Parry sum sum_ijk P_ijk B_i B_j B_k with the
 // basis from the de Casteljau triangle, evaluated term by term, with the
-// outside modes re-derived from their documentation. Both instruction-set paths
-// (AVX2 and baseline, via MARIONETTE_NO_AVX2) are checked.
+// outside modes re-derived from their documentation. Every instruction-set path
+// (AVX-512, AVX2 and baseline, via MARIONETTE_KERNEL_ISA) are checked.
 #include "../math/bernstein_reference.h"
 #include "marionette/deform/ffd.h"
 
@@ -128,13 +128,16 @@ FfdRows<double> deform(const Lattice& L, const FfdRows<double>& V, FfdOutside mo
   return out.template cast<double>();
 }
 
-// Run `body` on the AVX2 path (where the CPU has it) and on the baseline path.
-void on_both_paths(const std::function<void(const char*)>& body) {
-  unsetenv("MARIONETTE_NO_AVX2");
-  body("default path");
-  setenv("MARIONETTE_NO_AVX2", "1", 1);
+// Run `body` on every kernel path: the widest the CPU has (AVX-512 where present),
+// AVX2 and the baseline.
+void on_every_path(const std::function<void(const char*)>& body) {
+  unsetenv("MARIONETTE_KERNEL_ISA");
+  body("widest path");
+  setenv("MARIONETTE_KERNEL_ISA", "avx2", 1);
+  body("avx2 path");
+  setenv("MARIONETTE_KERNEL_ISA", "portable", 1);
   body("baseline path");
-  unsetenv("MARIONETTE_NO_AVX2");
+  unsetenv("MARIONETTE_KERNEL_ISA");
 }
 
 // Compare with the reference on the input rounded to T; tol is relative to 1 + |expected|.
@@ -183,7 +186,7 @@ TEST(ffd, affine_lattice_moves_inside_vertices_affinely) {
     FfdRows<double> want(V.rows(), 3);
     for (Eigen::Index r = 0; r < V.rows(); ++r)
       want.row(r) = (S * V.row(r).transpose().homogeneous()).head<3>().transpose();
-    on_both_paths([&](const char* path) {
+    on_every_path([&](const char* path) {
       for (FfdOutside mode : kModes) {
         const double scale = 1 + want.cwiseAbs().maxCoeff();
         EXPECT_LE((deform<double>(L, V, mode, 0.0) - want).cwiseAbs().maxCoeff(), 1e-11 * scale)
@@ -218,7 +221,7 @@ TEST(ffd, corner_vertices_follow_corner_points) {
 
 TEST(ffd, matches_long_double_reference_inside) {
   std::mt19937 gen(4);
-  on_both_paths([&](const char* path) {
+  on_every_path([&](const char* path) {
     // Cubes of 2, 3 and 4 points take the unrolled kernels, the others the general one.
     for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(3, 3, 3), Eigen::Array3i(4, 4, 4),
                         Eigen::Array3i(8, 8, 8), Eigen::Array3i(3, 5, 2), Eigen::Array3i(9, 9, 9),
@@ -235,7 +238,7 @@ TEST(ffd, high_degree_stays_accurate) {
   // Degrees 40..63 (randomly perturbed lattices) against the long-double reference;
   // the monomial form would lose every digit here.
   std::mt19937 gen(5);
-  on_both_paths([&](const char* path) {
+  on_every_path([&](const char* path) {
     for (auto points : {Eigen::Array3i(41, 3, 2), Eigen::Array3i(2, 50, 4), Eigen::Array3i(3, 2, 64),
                         Eigen::Array3i(64, 64, 2), Eigen::Array3i(41, 41, 41)}) {
       const Lattice L = make_lattice(gen, points, 0.5);
@@ -248,7 +251,7 @@ TEST(ffd, high_degree_stays_accurate) {
 
 TEST(ffd, outside_modes_and_falloff_match_reference) {
   std::mt19937 gen(6);
-  on_both_paths([&](const char* path) {
+  on_every_path([&](const char* path) {
     for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(4, 3, 5), Eigen::Array3i(3, 3, 3),
                         Eigen::Array3i(4, 4, 4)}) {
       const Lattice L = make_lattice(gen, points, 0.3);
