@@ -9,8 +9,9 @@ namespace marionette::osd {
 
 namespace {
 
-// Serial below 32k points: thread start-up costs more than it saves inside Blender.
-constexpr Eigen::Index kParallelMin = 32768;
+// Two threads from 4k points on: each point costs ~0.1 us, so 10k points took
+// 0.93 ms on one core, far more than waking a second thread (as for FFD).
+constexpr Eigen::Index kParallelMin = 4096;
 
 void check(const CageSurface& surface, const CageBinding& binding, const std::vector<SurfaceFamily::PatchRef>& refs,
            Eigen::Index rows) {
