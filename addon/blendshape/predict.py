@@ -1,8 +1,8 @@
 """The shape-key values Blender is about to evaluate, known before it does.
 
 A frame change (or a slider set from Python) used to cost two full evaluations
-of the object at a million vertices: Blender evaluated it with the old offsets,
-the stack's handler mixed the keys and wrote the offsets holder, and Blender
+of the object at a million vertices: Blender evaluated it with the old result,
+the stack's handler mixed the keys and wrote the output holder, and Blender
 evaluated it again. Before an evaluation (frame_change_pre,
 depsgraph_update_pre) the values it will produce can be known in the common
 case, so the stack mixes then and Blender evaluates once (stack/handlers.py).

@@ -54,6 +54,8 @@ def forget(obj=None):
     """Drop caches (of one object, or all): after undo, reload or an edit."""
     names = [obj.name] if obj is not None else list(_inputs)
     _memo.clear()
+    if obj is None:
+        preparable.clear()
     for name in names:
         preparable.discard(name)
         _inputs.pop(name, None)

@@ -1,14 +1,14 @@
 """Keeping deformed meshes live: depsgraph, frame, load and undo handlers.
 
 Every handler is @persistent (it survives file loads) and shares one
-re-entrancy guard: our own writes tag the offsets holder (output.py), which
+re-entrancy guard: our own writes tag the output holder (output.py), which
 triggers another depsgraph update; the guard and the per-object signature
 stop that loop, so nothing evaluates when nothing changed. Our writes never
 touch the deformed object's own mesh, so any update of that mesh is the
 user's: its rest positions or weights may have changed.
 
 Evaluating after Blender (the post handlers) costs Blender a second
-evaluation of the object, since the new offsets arrive after its first. So
+evaluation of the object, since the new result arrives after its first. So
 before a frame change or an update (the pre handlers) every object whose
 deformers can all tell what Blender's evaluation will give them
 (kind.prepare) is evaluated first, and Blender evaluates it once. The post

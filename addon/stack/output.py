@@ -1,15 +1,16 @@
 """How evaluated positions reach Blender: the output path.
 
 Measured here (Blender 3.4.1, 2 cores, a grid, median ms from a write to the
-evaluated mesh being ready; bench/bench_output.py repeats it):
+evaluated mesh being ready; bench/bench_output.py repeats it; one run, the
+rows in turn):
 
     path                                             10k     100k     1M
-    vertices.foreach_set('co') f32 + update         0.87     7.5     574
-    shape-key data foreach_set + update             1.55    14.3     410
-    offset attribute on the mesh + Geometry Nodes   0.98     8.8     585
-    Mesh Cache modifier reading a file we write     1.52     9.9     242
-    offsets held by a vertex-only mesh (chosen)     1.04     8.4     268
-    Blender's Lattice modifier (reference)          1.34    12.2     290
+    vertices.foreach_set('co') f32 + update         0.86     7.9     498
+    shape-key data foreach_set + update             1.18    14.3     354
+    offset attribute on the mesh + Geometry Nodes   1.01     8.6     557
+    Mesh Cache modifier reading a file we write     1.51    10.5     245
+    positions held by a vertex-only mesh (chosen)   1.02     8.9     307
+    Blender's Lattice modifier (reference)          1.43    12.4     327
 
 Anything written into the deformed object's own mesh makes Blender copy that
 whole mesh (edges, faces, UVs...) on the next evaluation, which at 1M costs
