@@ -11,29 +11,32 @@ import bpy
 from bpy.app.handlers import persistent
 
 from .. import app_handlers
+from .. import registry
 from ..stack import evaluation_context
 from . import solve
 
 _busy = False
 
 
-def _armatures(scene):
-    return [o for o in scene.objects if o.type == 'ARMATURE' and len(o.marionette_ik.chains)]
+rigs = registry.Registry(lambda o: o.type == 'ARMATURE' and len(o.marionette_ik.chains) > 0)  # armatures with chains
 
 
-def update(scene, depsgraph=None, force=False, updates=None):
-    """Solve the scene's chains that changed (all of them with force). updates:
-    depsgraph.updates, when known (then armatures not in it skip re-reading bones)."""
+def update(scene, depsgraph=None, force=False, known_updates=False):
+    """Solve the scene's chains that changed (all of them with force).
+    known_updates: depsgraph's updates say what changed (then armatures not in
+    them skip re-reading bones)."""
     global _busy
     if _busy or scene is None:
         return
     _busy = True
     try:
         objects = None
-        if updates is not None:  # depsgraph_update_post: what was updated is known
-            objects = {u.id.original.name for u in updates if isinstance(u.id, bpy.types.Object)}
+        if depsgraph is not None and known_updates:  # what was updated is known
+            updated = registry.updated(depsgraph)[0]
+            rigs.learn(updated)
+            objects = {o.name for o in updated}
         with evaluation_context.using(depsgraph):
-            for obj in _armatures(scene):
+            for obj in rigs.members(scene):
                 solve.update(obj, force, pose_unchanged=objects is not None and obj.name not in objects)
     finally:
         _busy = False
@@ -43,23 +46,25 @@ def request(obj, force=False):
     """Solve obj's chains now (an operator changed them)."""
     if _busy:
         return
+    rigs.note(obj)
     bpy.context.view_layer.update()  # targets and parents as they are now
     update(bpy.context.scene, None, force)
 
 
 @persistent
 def on_depsgraph_update(scene, depsgraph):
-    update(scene, depsgraph, updates=depsgraph.updates)
+    update(scene, depsgraph, known_updates=True)
 
 
 @persistent
 def on_frame_change(scene, depsgraph=None):
     # The frame's evaluation is done: its updates say which armatures are animated.
-    update(scene, depsgraph, updates=None if depsgraph is None else depsgraph.updates)
+    update(scene, depsgraph, known_updates=depsgraph is not None)
 
 
 @persistent
 def on_load(*_args):
+    rigs.forget()
     solve.forget()
     update(bpy.context.scene, None)  # None: the context's depsgraph, which is this scene's
 
@@ -68,6 +73,7 @@ _handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load)
 
 
 def register():
+    rigs.forget()
     app_handlers.add(_handlers)
 
 

@@ -21,6 +21,7 @@ import numpy as np
 from bpy.app.handlers import persistent
 
 from .. import app_handlers
+from .. import registry
 from . import evaluate, evaluation_context, kinds
 
 _busy = False
@@ -32,13 +33,9 @@ stats = {"prepared": 0}
 _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
 
 
-def _stack_objects(scene):
-    return [o for o in scene.objects if evaluate.has_stack(o)]
+stacks = registry.Registry(evaluate.has_stack)  # the objects with a deformer stack
 
 
-def updated_meshes_of(depsgraph):
-    return {u.id.original.name for u in depsgraph.updates
-            if isinstance(u.id, bpy.types.Mesh) and u.is_updated_geometry}
 
 
 def _update(scene, depsgraph, force=False, frame_change=False):
@@ -47,17 +44,21 @@ def _update(scene, depsgraph, force=False, frame_change=False):
         return
     _busy = True
     try:
-        # A frame change animates; it never edits a mesh's own data.
-        updated_meshes = updated_meshes_of(depsgraph) if depsgraph is not None and not frame_change else set()
+        updated_meshes = set()
+        if depsgraph is not None:
+            objects, meshes = registry.updated(depsgraph)
+            stacks.learn(objects)
+            if not frame_change:  # a frame change animates; it never edits a mesh's own data
+                updated_meshes = {m.name for m in meshes}
         with evaluation_context.using(depsgraph):
-            _evaluate_scene(scene, updated_meshes, force)
+            _evaluate_scene(scene, stacks.members(scene), updated_meshes, force)
     finally:
         _keys_moved.clear()
         _busy = False
 
 
-def _evaluate_scene(scene, updated_meshes, force):
-    for obj in _stack_objects(scene):
+def _evaluate_scene(scene, objects, updated_meshes, force):
+    for obj in objects:
         mode, last = obj.mode, _modes.get(obj.name)
         _modes[obj.name] = mode
         if mode == 'EDIT':
@@ -134,6 +135,7 @@ def request(obj):
     """Re-evaluate obj now (a setting changed); safe from property callbacks."""
     if obj is None or _busy or not evaluate.has_stack(obj):
         return
+    stacks.note(obj)
     scene = bpy.context.scene
     if scene is not None and obj.name in scene.objects:
         _update(scene, None)
@@ -173,6 +175,7 @@ def on_render_end(*_args):
 
 @persistent
 def on_load(*_args):
+    stacks.forget()
     evaluate.forget()
     _modes.clear()
     for scene in bpy.data.scenes:
@@ -188,6 +191,7 @@ _handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load) + (
 
 
 def register():
+    stacks.forget()
     app_handlers.add(_handlers)
 
 

@@ -1,5 +1,5 @@
 """Stack edits shared by every kind's add operator and the stack operators."""
-from . import evaluate, kinds, output
+from . import evaluate, handlers, kinds, output
 
 
 def unique_name(obj, base):
@@ -31,6 +31,7 @@ def add_deformer(obj, kind, name, control=None):
     d.control = control
     stack.active_index = len(stack.deformers) - 1
     output.modifier(obj)  # the output path exists from the first deformer on
+    handlers.stacks.note(obj)
     return d
 
 
