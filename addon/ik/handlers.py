@@ -10,8 +10,7 @@ whose own depsgraph the handler receives) shows.
 import bpy
 from bpy.app.handlers import persistent
 
-from .. import app_handlers
-from .. import registry
+from .. import app_handlers, registry
 from ..stack import evaluation_context
 from . import solve
 

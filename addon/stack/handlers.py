@@ -20,8 +20,7 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from .. import app_handlers
-from .. import registry
+from .. import app_handlers, registry
 from . import evaluate, evaluation_context, kinds
 
 _busy = False
@@ -34,8 +33,6 @@ _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
 
 
 stacks = registry.Registry(evaluate.has_stack)  # the objects with a deformer stack
-
-
 
 
 def _update(scene, depsgraph, force=False, frame_change=False):
