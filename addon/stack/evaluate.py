@@ -56,8 +56,9 @@ def forget(obj=None):
     _memo.clear()
     if obj is None:
         preparable.clear()
+    else:
+        preparable.discard(obj.name)
     for name in names:
-        preparable.discard(name)
         _inputs.pop(name, None)
         _signatures.pop(name, None)
         _results.pop(name, None)

@@ -97,7 +97,7 @@ def _prepare(scene, graph, time):
                 if obj.mode == 'EDIT' or _modes.get(obj.name) != obj.mode or obj.marionette.baked:
                     continue
                 active = [d for d in obj.marionette.deformers if evaluate.live(d)]
-                # Kinds without prepare() decline at once: skip their stacks before reading anything.
+                # (preparable is as of the last evaluation: the stack may have changed since)
                 if not active or not all(kinds.can_prepare(kinds.get(d.kind)) for d in active) or \
                         _animates_stack(obj):
                     continue

@@ -21,12 +21,13 @@ deformed object's stack. Its node group samples the holder's vertex
 positions by index and sets them as the positions. Writing the holder
 re-copies only its 12 bytes per vertex, and the deformed object
 re-evaluates through the depsgraph relation, the cheap path Blender's own
-deform modifiers take. A Mesh Cache file is as fast at 1M but slower below,
-and lives outside the .blend.
+deform modifiers take. A Mesh Cache file is faster at 1M but slower below,
+and lives outside the .blend (a file would not open with its shape without
+the add-on).
 
 The holder holds the result itself, not offsets to add: Set Position with an
 Offset cost Blender 0.09-0.12 ms more at 10k and 0.5 ms more at 100k than
-with a Position (gn variants, same process; equal at 1M), and a Switch node
+with a Position (both groups timed in one process; equal at 1M), and a Switch node
 choosing between the two cost as much again. Only when the user moves the
 modifier below another one, whose result it must keep, does it switch to a
 second group that adds offsets. So:

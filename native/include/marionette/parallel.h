@@ -17,6 +17,12 @@
 
 namespace marionette {
 
+// Where the per-vertex deform kernels (FFD, cage deform, skinning) go to two
+// threads. Measured inside Blender at 10k vertices (a control moved -> the
+// evaluated mesh): FFD 0.05-0.09 ms less end to end, cage deform 0.93 -> 0.60
+// ms, LBS 0.19 -> 0.12 ms (DQS 0.31 -> 0.17); at 2.5k the FFD was level.
+constexpr std::ptrdiff_t kDeformParallelMin = 4096;
+
 // body(begin, end) over consecutive chunks covering [0, n): in parallel when
 // n >= serial_below (below it one core finishes before a second would start),
 // else as one call body(0, n). Chunks hold at least `grain` items.

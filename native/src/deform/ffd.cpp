@@ -115,11 +115,7 @@ void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<
   const Eigen::Index vs = V.outerStride(), os = out.outerStride();
   const T* v = V.data();
   T* o = out.data();
-  // Two threads from ~4k vertices on: measured inside Blender (a lattice point
-  // moved -> evaluated mesh), 10k vertices took 0.05-0.07 ms less that way, 5k
-  // 0.01 ms less, and 2.5k the same.
-  constexpr Eigen::Index parallel_min = 4096;
-  parallel_for(chunks, (parallel_min + chunk - 1) / chunk, [&](Eigen::Index c) {
+  parallel_for(chunks, (kDeformParallelMin + chunk - 1) / chunk, [&](Eigen::Index c) {
     const Eigen::Index first = c * chunk;
     range(L, v + first * vs, vs, o + first * os, os, std::min(chunk, n - first));
   }, 1);

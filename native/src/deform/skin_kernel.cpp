@@ -169,21 +169,18 @@ void skin_range(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eig
 // Chunks of 1024 vertices handed out dynamically: the threads stay balanced
 // when some of them are slowed (other work on the cores, uneven influence counts).
 constexpr Eigen::Index kChunk = 1024;
-// Two threads from 4k vertices on: inside Blender, 10k vertices with 4 bones
-// took 0.115 ms that way against 0.194 ms on one core (DQS 0.17 vs 0.31).
-constexpr Eigen::Index kParallelMin = 4096;
 
 template <typename T, int Mode>
 void run(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eigen::Index n, bool normals, bool stretch) {
   auto range = normals ? (stretch ? &skin_range<T, Mode, true, true> : &skin_range<T, Mode, true, false>)
                        : (stretch ? &skin_range<T, Mode, false, true> : &skin_range<T, Mode, false, false>);
-  parallel_chunks(n, kParallelMin, [&](Eigen::Index a, Eigen::Index b) { range(B, W, io, a, b); }, kChunk);
+  parallel_chunks(n, kDeformParallelMin, [&](Eigen::Index a, Eigen::Index b) { range(B, W, io, a, b); }, kChunk);
 }
 
 template <typename T>
 bool all_finite(const Eigen::Ref<const SkinRows<T>>& X) {
   std::atomic<bool> ok{true};
-  parallel_chunks(X.rows(), kParallelMin, [&](Eigen::Index a, Eigen::Index b) {
+  parallel_chunks(X.rows(), kDeformParallelMin, [&](Eigen::Index a, Eigen::Index b) {
     if (ok.load(std::memory_order_relaxed) && !X.middleRows(a, b - a).allFinite()) ok.store(false);
   }, 16 * kChunk);
   return ok.load();

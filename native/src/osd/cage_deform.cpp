@@ -9,10 +9,6 @@ namespace marionette::osd {
 
 namespace {
 
-// Two threads from 4k points on: each point costs ~0.1 us, so 10k points took
-// 0.93 ms on one core, far more than waking a second thread (as for FFD).
-constexpr Eigen::Index kParallelMin = 4096;
-
 void check(const CageSurface& surface, const CageBinding& binding, const std::vector<SurfaceFamily::PatchRef>& refs,
            Eigen::Index rows) {
   const Eigen::Index n = binding.faces.size();
@@ -32,7 +28,7 @@ void for_each_point(const CageSurface& surface, const CageBinding& binding,
   const Eigen::Index n = binding.faces.size();
   const SurfaceFamily& family = surface.family();
   const Points& q = surface.patch_points();
-  parallel_for(n, kParallelMin, [&](Eigen::Index i) {
+  parallel_for(n, kDeformParallelMin, [&](Eigen::Index i) {
     const int f = binding.faces[i];
     const double u = binding.uv(i, 0), v = binding.uv(i, 1);
     PatchBasis b;
@@ -60,7 +56,7 @@ void cage_prepare(const SurfaceFamily& family, const CageBinding& binding,
   for (Eigen::Index i = 0; i < n; ++i)
     require(binding.faces[i] >= 0 && binding.faces[i] < family.num_faces(), "cage prepare: binding is for another cage");
   refs.resize(size_t(n));
-  parallel_for(n, kParallelMin, [&](Eigen::Index i) {
+  parallel_for(n, kDeformParallelMin, [&](Eigen::Index i) {
     refs[size_t(i)] = family.locate(binding.faces[i], binding.uv(i, 0), binding.uv(i, 1));
   });
 }
