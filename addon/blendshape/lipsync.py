@@ -22,6 +22,7 @@ import bpy
 import numpy as np
 from bpy.props import FloatProperty, IntProperty, StringProperty
 
+from ..util import value_path
 from .common import keyframe_values
 
 # Rhubarb's mouth shapes and their Preston Blair names (the default shape keys).
@@ -212,7 +213,7 @@ class MARIONETTE_OT_lipsync(bpy.types.Operator):
         if action is None:
             return
         for b in blocks:
-            fc = action.fcurves.find('key_blocks["%s"].value' % bpy.utils.escape_identifier(b.name))
+            fc = action.fcurves.find(value_path(b))
             if fc is None:
                 continue
             for p in [p for p in fc.keyframe_points if first <= p.co.x <= last][::-1]:

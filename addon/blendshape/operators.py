@@ -1,12 +1,16 @@
 """bpy.ops.marionette.blendshape_add, blendshape_bind_markers and blendshape_solve."""
+from typing import NamedTuple
+
 import bpy
 import numpy as np
 from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from .. import native
 from ..stack import handlers, stack_ops
+from ..util import Progress, matrix_rows
 from . import kind
-from .common import Progress, evaluated_local_positions, evaluated_world_positions, keyframe_values, reference_positions, to_object_space
+from .common import (evaluated_local_positions, evaluated_world_positions, keyframe_values, reference_positions,
+                     to_object_space)
 
 MARKER_VERTICES = "marionette_vertices"  # on a marker empty: the mesh vertices it follows
 MARKER_WEIGHTS = "marionette_weights"    # ... and their weights (a surface point)
@@ -82,7 +86,8 @@ class MARIONETTE_OT_blendshape_bind_markers(bpy.types.Operator):
         if not empties:
             self.report({'ERROR'}, "no marker empties in collection %r" % self.markers)
             return {'CANCELLED'}
-        world = reference_positions(obj) @ np.array(obj.matrix_world)[:3, :3].T + np.array(obj.matrix_world)[:3, 3]
+        m = matrix_rows(obj.matrix_world)
+        world = reference_positions(obj) @ m[:3, :3].T + m[:3, 3]
         for e in empties:
             p = np.array(e.matrix_world.translation)
             v = int(np.argmin(np.sum((world - p) ** 2, axis=1)))
@@ -142,79 +147,103 @@ class MARIONETTE_OT_blendshape_solve(bpy.types.Operator):
         return {'CANCELLED'}
 
     def execute(self, context):
-        obj, scene = context.active_object, context.scene
-        problem = key_problem(obj)
+        obj = context.active_object
+        source, problem = self.source(obj)
         if problem:
             return self.fail(problem)
-        if self.frame_end < self.frame_start:
-            return self.fail("frame range %d..%d is empty" % (self.frame_start, self.frame_end))
-        target = markers = None
-        if self.markers:
-            rows, problem = marker_rows(obj, bpy.data.collections.get(self.markers))
-            if problem:
-                return self.fail(problem)
-            markers, rows = rows
-        else:
-            target = bpy.data.objects.get(self.target)
-            if target is None or target.type != 'MESH':
-                return self.fail("target %r is not a mesh object" % self.target)
-            if target == obj:
-                return self.fail("the target must be another object than %s" % obj.name)
-            if len(target.data.vertices) != len(obj.data.vertices):
-                return self.fail("target %s has %d vertices, %s has %d: it needs the same topology" % (
-                    target.name, len(target.data.vertices), obj.name, len(obj.data.vertices)))
-
-        key = obj.data.shape_keys
-        blocks = kind.blocks_to_mix(key)
-        deltas = kind.key_deltas(obj, 0.0)
-        ref = reference_positions(obj)
-        dense = np.stack([deltas.dense(i) for i in range(deltas.count)], axis=-1).astype(np.float64)  # V, 3, K
-        if markers is not None:
-            B = combine(rows, dense).reshape(-1, len(blocks))
-            base = combine(rows, ref).reshape(-1)
-        else:
-            B = dense.reshape(-1, len(blocks))
-            base = ref.reshape(-1)
+        blocks, B, base = fit_model(obj, source.rows)
         lo = np.array([b.slider_min for b in blocks], dtype=np.float64)
         hi = np.array([b.slider_max for b in blocks], dtype=np.float64)
         try:
             solver = native.BlendshapeSolver(B, lo, hi, lambda_=self.lambda_, mu=self.mu, l1=self.l1)
         except ValueError as ex:
             return self.fail(str(ex))
-
         frames = list(range(self.frame_start, self.frame_end + 1))
-        original = scene.frame_current
-        progress = Progress(context, len(frames), "blendshape_solve frame")
-        D = np.empty((len(frames), B.shape[0]))
-        try:
-            for f, frame in enumerate(frames):
-                scene.frame_set(frame)
-                depsgraph = context.evaluated_depsgraph_get()
-                if markers is not None:
-                    world = np.array([m.evaluated_get(depsgraph).matrix_world.translation for m in markers])
-                    D[f] = to_object_space(obj, world).reshape(-1) - base
-                elif self.space == 'WORLD':
-                    D[f] = to_object_space(obj, evaluated_world_positions(target, depsgraph)).reshape(-1) - base
-                else:
-                    D[f] = evaluated_local_positions(target, depsgraph).reshape(-1) - base
-                progress.step(f + 1, "read")
-        finally:
-            scene.frame_set(original)
-            progress.end()
-        start = np.array([min(max(b.value, b.slider_min), b.slider_max) for b in blocks])
+        D = self.displacements(context, obj, source, base, frames)
+        start = np.clip([b.value for b in blocks], lo, hi)
         weights, residuals, _ = solver.solve_frames(D, start if self.mu > 0 else None)
-        keyframe_values(key, blocks, frames, weights)
-        points = B.shape[0] // 3
-        rms = residuals / np.sqrt(max(points, 1))
-        for frame, r, e in zip(frames, residuals, rms):
-            print("marionette: blendshape_solve frame %d residual %.6g (rms %.6g per point)" % (frame, r, e))
-        obj["marionette_fit_frames"] = [frames[0], frames[-1]]
-        obj["marionette_fit_residual"] = [float(r) for r in residuals]
-        obj["marionette_fit_rms"] = [float(e) for e in rms]
+        keyframe_values(obj.data.shape_keys, blocks, frames, weights)
+        rms = store_residuals(obj, frames, residuals, B.shape[0] // 3)
         handlers.request(obj)
         self.report({'INFO'}, "Solved %d keys over %d frames (%s); worst rms %.3g per point" % (
-            len(blocks), len(frames), "%d markers" % len(markers) if markers else target.name, rms.max()))
+            len(blocks), len(frames), "%d markers" % len(source.markers) if source.markers else source.target.name,
+            rms.max()))
         return {'FINISHED'}
+
+    def source(self, obj):
+        """(what is fitted: a _Source, None) or (None, why nothing can be)."""
+        problem = key_problem(obj)
+        if problem:
+            return None, problem
+        if self.frame_end < self.frame_start:
+            return None, "frame range %d..%d is empty" % (self.frame_start, self.frame_end)
+        if self.markers:
+            found, problem = marker_rows(obj, bpy.data.collections.get(self.markers))
+            return (None, problem) if problem else (_Source(None, *found), None)
+        target = bpy.data.objects.get(self.target)
+        if target is None or target.type != 'MESH':
+            return None, "target %r is not a mesh object" % self.target
+        if target == obj:
+            return None, "the target must be another object than %s" % obj.name
+        if len(target.data.vertices) != len(obj.data.vertices):
+            return None, "target %s has %d vertices, %s has %d: it needs the same topology" % (
+                target.name, len(target.data.vertices), obj.name, len(obj.data.vertices))
+        return _Source(target, None, None), None
+
+    def displacements(self, context, obj, source, base, frames):
+        """#frames by len(base) rows d_f = what the source shows at frame f, in obj's
+        space, minus base; the scene's frame is restored after."""
+        scene = context.scene
+        original = scene.frame_current
+        D = np.empty((len(frames), len(base)))
+        with Progress(context, len(frames), "blendshape_solve frame") as progress:
+            try:
+                for f, frame in enumerate(frames):
+                    scene.frame_set(frame)
+                    depsgraph = context.evaluated_depsgraph_get()
+                    if source.markers is not None:
+                        world = np.array([m.evaluated_get(depsgraph).matrix_world.translation
+                                          for m in source.markers])
+                        D[f] = to_object_space(obj, world).reshape(-1) - base
+                    elif self.space == 'WORLD':
+                        world = evaluated_world_positions(source.target, depsgraph)
+                        D[f] = to_object_space(obj, world).reshape(-1) - base
+                    else:
+                        D[f] = evaluated_local_positions(source.target, depsgraph).reshape(-1) - base
+                    progress.update(f + 1, "read")
+            finally:
+                scene.frame_set(original)
+        return D
+
+
+class _Source(NamedTuple):
+    """What blendshape_solve fits: a target mesh, or markers with their sparse rows."""
+    target: object
+    markers: list
+    rows: list
+
+
+def fit_model(obj, rows=None):
+    """(the keys mixed, B: #P by #K key deltas, base: #P rest values) over obj's
+    vertex coordinates, or over the markers' `rows` (marker_rows) when given."""
+    blocks = kind.blocks_to_mix(obj.data.shape_keys)
+    deltas = kind.key_deltas(obj, 0.0)
+    ref = reference_positions(obj)
+    dense = np.stack([deltas.dense(i) for i in range(deltas.count)], axis=-1).astype(np.float64)  # V, 3, K
+    if rows is not None:
+        return blocks, combine(rows, dense).reshape(-1, len(blocks)), combine(rows, ref).reshape(-1)
+    return blocks, dense.reshape(-1, len(blocks)), ref.reshape(-1)
+
+
+def store_residuals(obj, frames, residuals, points):
+    """Print and keep on obj each frame's residual and its rms per point; returns the rms."""
+    rms = residuals / np.sqrt(max(points, 1))
+    for frame, r, e in zip(frames, residuals, rms):
+        print("marionette: blendshape_solve frame %d residual %.6g (rms %.6g per point)" % (frame, r, e))
+    obj["marionette_fit_frames"] = [frames[0], frames[-1]]
+    obj["marionette_fit_residual"] = [float(r) for r in residuals]
+    obj["marionette_fit_rms"] = [float(e) for e in rms]
+    return rms
 
 
 classes = (MARIONETTE_OT_blendshape_add, MARIONETTE_OT_blendshape_bind_markers, MARIONETTE_OT_blendshape_solve)

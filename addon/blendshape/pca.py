@@ -6,8 +6,9 @@ from bpy.props import EnumProperty, IntProperty, StringProperty
 
 from .. import native
 from ..stack.inputs import key_positions
+from ..util import Progress
 from . import kind
-from .common import Progress, evaluated_world_positions, keyframe_values, to_object_space
+from .common import evaluated_world_positions, keyframe_values, to_object_space
 
 SLIDER_LIMIT = 10.0  # Blender's own bound on slider_min / slider_max
 
@@ -30,7 +31,7 @@ def samples_from_animation(context, obj, frames):
             if len(world) != len(obj.data.vertices):
                 return None, "the evaluated mesh changes vertex count at frame %d" % frame
             X.append(to_object_space(obj, world).reshape(-1))
-            progress.step(f + 1)
+            progress.update(f + 1)
     finally:
         scene.frame_set(original)
         progress.end()

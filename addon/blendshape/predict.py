@@ -17,13 +17,9 @@ before. A wrong guess costs time, never correctness: the handler after the
 evaluation compares the stack's signature (which holds every value) with the
 one evaluated before, and evaluates again when they differ.
 """
-import bpy
+from ..util import value_path
 
 stats = {"prepared": 0, "declined": 0}
-
-
-def _value_path(block):
-    return 'key_blocks["%s"].value' % bpy.utils.escape_identifier(block.name)
 
 
 def value_curves(key):
@@ -37,7 +33,7 @@ def value_curves(key):
     action = adt.action
     if action is None:
         return {}
-    by_path = {_value_path(b): b.name for b in key.key_blocks}
+    by_path = {value_path(b): b.name for b in key.key_blocks}
     curves = {}
     for fc in action.fcurves:
         name = by_path.get(fc.data_path)

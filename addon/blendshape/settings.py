@@ -5,15 +5,12 @@ import bpy
 from bpy.props import (CollectionProperty, EnumProperty, FloatProperty, IntProperty,
                        PointerProperty, StringProperty)
 
-
-def _tag(self, context):
-    from ..stack import handlers
-    handlers.request(self.id_data)
+from ..util import tag
 
 
 class MarionetteBlendshapeSettings(bpy.types.PropertyGroup):
     threshold: FloatProperty(
-        name="Sparsity Threshold", default=0.0, min=0.0, soft_max=0.01, precision=5, update=_tag,
+        name="Sparsity Threshold", default=0.0, min=0.0, soft_max=0.01, precision=5, update=tag,
         description="Vertex offsets of a shape key at or below this size (largest component) are dropped; "
                     "0 keeps every vertex that moves, so the mix is exact")
 

@@ -6,31 +6,9 @@ import numpy as np
 from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ..stack import stack_ops
+from ..util import Progress
 from . import binding, topology
 from .settings import BOUNDARIES, SURFACES
-
-
-class _Progress:
-    """Window-manager progress (when there is a window) plus a console line."""
-
-    def __init__(self, context, label):
-        self.wm = context.window_manager if context.window is not None else None
-        self.label = label
-        self.last = -1
-        if self.wm:
-            self.wm.progress_begin(0, 100)
-
-    def __call__(self, fraction):
-        pct = int(fraction * 100)
-        if self.wm:
-            self.wm.progress_update(pct)
-        if pct // 10 != self.last // 10:
-            print("marionette: %s %d%%" % (self.label, pct), flush=True)
-        self.last = pct
-
-    def end(self):
-        if self.wm:
-            self.wm.progress_end()
 
 
 def _compute(op, context, obj, cage, surface, boundary):
@@ -47,14 +25,12 @@ def _compute(op, context, obj, cage, surface, boundary):
     if cage.mode == 'EDIT' or obj.mode == 'EDIT':
         op.report({'ERROR'}, "Leave Edit Mode before binding")
         return None
-    progress = _Progress(context, "binding %s to %s" % (obj.name, cage.name))
-    try:
-        return binding.Bound(obj, cage, surface, boundary, progress)
-    except ValueError as ex:  # TopologyError and native InvalidInput
-        op.report({'ERROR'}, "Can't bind %s to cage %s: %s" % (obj.name, cage.name, ex))
-        return None
-    finally:
-        progress.end()
+    with Progress(context, len(obj.data.vertices), "binding %s to %s" % (obj.name, cage.name), lines=10) as progress:
+        try:
+            return binding.Bound(obj, cage, surface, boundary, progress.update)
+        except ValueError as ex:  # TopologyError and native InvalidInput
+            op.report({'ERROR'}, "Can't bind %s to cage %s: %s" % (obj.name, cage.name, ex))
+            return None
 
 
 class MARIONETTE_OT_cage_add(bpy.types.Operator):

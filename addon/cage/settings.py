@@ -2,6 +2,8 @@
 import bpy
 from bpy.props import EnumProperty, FloatProperty, StringProperty
 
+from ..util import tag
+
 SURFACES = [('CATMULL_CLARK', "Catmull-Clark", "The cage's Catmull-Clark limit surface (OpenSubdiv), "
              "as Blender's Subdivision Surface modifier at infinite level"),
             ('BEZIER', "Bezier", "Bicubic Bezier patches: the cage is quad grids of 3m x 3n quads, "
@@ -10,21 +12,16 @@ BOUNDARIES = [('ALL', "All", "Smooth boundaries and corners (Blender's Subdivisi
               ('PRESERVE_CORNERS', "Keep Corners", "Smooth boundaries, sharp corners")]
 
 
-def _tag(self, context):
-    from ..stack import handlers
-    handlers.request(self.id_data)
-
-
 def _weights_changed(self, context):
     from . import binding
     binding.refresh_weights(self.id_data, self)
-    _tag(self, context)
+    tag(self, context)
 
 
 class MarionetteCageSettings(bpy.types.PropertyGroup):
-    surface: EnumProperty(name="Surface", items=SURFACES, default='CATMULL_CLARK', update=_tag,
+    surface: EnumProperty(name="Surface", items=SURFACES, default='CATMULL_CLARK', update=tag,
                           description="The smooth surface the cage's points control (changing it needs a rebind)")
-    boundary_smooth: EnumProperty(name="Boundary", items=BOUNDARIES, default='ALL', update=_tag,
+    boundary_smooth: EnumProperty(name="Boundary", items=BOUNDARIES, default='ALL', update=tag,
                                   description="How open boundaries of a Catmull-Clark cage are smoothed "
                                               "(changing it needs a rebind)")
     max_distance: FloatProperty(name="Max Distance", default=0.0, min=0.0, soft_max=10.0, unit='LENGTH',

@@ -12,6 +12,7 @@ import numpy as np
 from mathutils import Matrix
 
 from .. import native
+from ..util import matrix_rows
 
 # A bone this much shorter than the chain's longest is "zero length": Blender
 # itself deletes bones under 1e-6 when leaving Edit Mode, but keeps 1e-5.
@@ -148,11 +149,6 @@ def _pose_matrix(arm_eval, pose_bone, posed):
     return M
 
 
-def as_array(M):
-    """A mathutils Matrix as a float64 numpy array (faster than np.array(M))."""
-    return np.array([row[:] for row in M], dtype=np.float64)
-
-
 def _rotation(A):
     """The rotation nearest to A (float32 matrices are rigid only to ~1e-7)."""
     U, _, Vt = np.linalg.svd(A)
@@ -165,7 +161,7 @@ def rest_transforms(bones):
     rest = np.empty((n, 4, 4))
     rest[0] = np.eye(4)
     lengths = np.array([b.bone.length for b in bones], dtype=np.float64)
-    M = [as_array(b.bone.matrix_local) for b in bones]
+    M = [matrix_rows(b.bone.matrix_local) for b in bones]
     for i in range(1, n):
         up = np.eye(4)
         up[1, 3] = -lengths[i - 1]
@@ -204,7 +200,7 @@ def armature_key(obj):
 def rigid(M):
     """(4, 4) float64: Matrix M with its 3x3 part made the nearest rotation. A scaled
     parent would scale the chain; the native chain wants a rigid frame."""
-    A = as_array(M)
+    A = matrix_rows(M)
     A[:3, :3] = _rotation(A[:3, :3])
     return A
 

@@ -3,10 +3,7 @@ taken by skin_add, and joint-angle driven corrective shapes."""
 import bpy
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, StringProperty
 
-
-def _tag(self, context):
-    from ..stack import handlers
-    handlers.request(self.id_data)
+from ..util import tag
 
 
 METHODS = [('LBS', "Linear Blend", "Linear blend skinning: sum of w_i M_i v (Blender's Armature modifier)"),
@@ -27,22 +24,18 @@ class MarionetteSkinBone(bpy.types.PropertyGroup):
 
 class MarionetteSkinCorrective(bpy.types.PropertyGroup):
     """A shape key driven by a bone rotation: beta = (theta - theta0) / (theta_max - theta0)."""
-    shape_key: StringProperty(name="Shape Key", update=_tag)
-    bone: StringProperty(name="Bone", update=_tag)
-    channel: EnumProperty(name="Channel", items=CHANNELS, default='ROT_X', update=_tag)
-    angle_rest: FloatProperty(name="Rest Angle", subtype='ANGLE', default=0.0, update=_tag,
+    shape_key: StringProperty(name="Shape Key", update=tag)
+    bone: StringProperty(name="Bone", update=tag)
+    channel: EnumProperty(name="Channel", items=CHANNELS, default='ROT_X', update=tag)
+    angle_rest: FloatProperty(name="Rest Angle", subtype='ANGLE', default=0.0, update=tag,
                               description="theta0: at this angle the corrective is off")
-    angle_full: FloatProperty(name="Full Angle", subtype='ANGLE', default=1.5707963, update=_tag,
+    angle_full: FloatProperty(name="Full Angle", subtype='ANGLE', default=1.5707963, update=tag,
                               description="theta_max: at this angle the corrective is fully on")
 
 
 class MarionetteSkinSettings(bpy.types.PropertyGroup):
-    method: EnumProperty(name="Method", items=METHODS, default='LBS', update=_tag)
-    blend_vertex_group: StringProperty(name="Blend Group", update=_tag,
+    method: EnumProperty(name="Method", items=METHODS, default='LBS', update=tag)
+    blend_vertex_group: StringProperty(name="Blend Group", update=tag,
                                        description="BLEND: this group's weight mixes LBS (0) and DQS (1)")
     bones: CollectionProperty(type=MarionetteSkinBone)
     correctives: CollectionProperty(type=MarionetteSkinCorrective)
-
-
-# Registered before the Settings class itself (kinds.py registers Settings).
-classes = (MarionetteSkinBone, MarionetteSkinCorrective)

@@ -5,6 +5,7 @@ import bpy
 import numpy as np
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
+from ..util import Progress
 from . import evaluate, handlers, kinds, output, pointcache, stack_ops
 from .inputs import key_positions
 
@@ -189,15 +190,12 @@ class MARIONETTE_OT_deformer_bake(bpy.types.Operator):
         if not filepath:
             self.report({'ERROR'}, "Save the .blend file first, or give a filepath for the cache")
             return {'CANCELLED'}
-        wm = context.window_manager
-        wm.progress_begin(0, end - start + 1)
-        try:
-            path = bake(obj, scene, start, end, filepath, progress=wm.progress_update)
-        except OSError as ex:
-            self.report({'ERROR'}, "Cannot write the cache: %s" % ex)
-            return {'CANCELLED'}
-        finally:
-            wm.progress_end()
+        with Progress(context, end - start + 1, "bake", lines=0) as progress:  # bake() prints each frame
+            try:
+                path = bake(obj, scene, start, end, filepath, progress=progress.update)
+            except OSError as ex:
+                self.report({'ERROR'}, "Cannot write the cache: %s" % ex)
+                return {'CANCELLED'}
         self.report({'INFO'}, "Baked %s frames %d-%d to %s" % (obj.name, start, end, path))
         return {'FINISHED'}
 

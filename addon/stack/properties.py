@@ -3,13 +3,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        IntProperty, PointerProperty, StringProperty)
 
+from ..util import tag
 from . import kinds
-
-
-def _tag(self, context):
-    # Any setting change re-evaluates its object on the next depsgraph update.
-    from . import handlers
-    handlers.request(self.id_data)
 
 
 def _control_poll(self, obj):
@@ -20,18 +15,18 @@ def _control_poll(self, obj):
 class MarionetteDeformer(bpy.types.PropertyGroup):
     # Settings of every kind are added in register() as PointerProperties.
     __annotations__ = {
-        "name": StringProperty(name="Name", default="Deformer", update=_tag),
-        "kind": EnumProperty(name="Kind", items=kinds.enum_items(), update=_tag),
-        "enabled": BoolProperty(name="Enabled", default=True, update=_tag,
+        "name": StringProperty(name="Name", default="Deformer", update=tag),
+        "kind": EnumProperty(name="Kind", items=kinds.enum_items(), update=tag),
+        "enabled": BoolProperty(name="Enabled", default=True, update=tag,
                                 description="Evaluate this deformer (viewport and render)"),
         "strength": FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype='FACTOR',
-                                  update=_tag, description="Blend between input (0) and deformed (1)"),
-        "vertex_group": StringProperty(name="Vertex Group", update=_tag,
+                                  update=tag, description="Blend between input (0) and deformed (1)"),
+        "vertex_group": StringProperty(name="Vertex Group", update=tag,
                                        description="Only vertices in this group are deformed, by their weight"),
-        "invert_vertex_group": BoolProperty(name="Invert", update=_tag,
+        "invert_vertex_group": BoolProperty(name="Invert", update=tag,
                                             description="Use one minus the vertex group weight"),
         "control": PointerProperty(name="Control", type=bpy.types.Object, poll=_control_poll,
-                                   update=_tag, description="Object that drives this deformer"),
+                                   update=tag, description="Object that drives this deformer"),
         "show_expanded": BoolProperty(name="Expanded", default=True),
         "error": StringProperty(name="Error", description="Why the last evaluation skipped this deformer"),
     }
@@ -40,7 +35,7 @@ class MarionetteDeformer(bpy.types.PropertyGroup):
 class MarionetteObject(bpy.types.PropertyGroup):
     deformers: CollectionProperty(type=MarionetteDeformer)
     active_index: IntProperty(name="Active Deformer", default=0)
-    baked: BoolProperty(name="Baked", default=False, update=_tag,
+    baked: BoolProperty(name="Baked", default=False, update=tag,
                         description="Playing a baked point cache: the live stack is paused")
 
 

@@ -1,8 +1,9 @@
 """Shared fixtures for the Blender suites (pytest running inside `blender -b`).
 
 The fixture files follow Blender's own mesh_test.py: a .blend in blend_fixtures/
-holds `test*` objects and, where a test compares meshes, `expected*` objects.
-Set MARIONETTE_REGENERATE=1 to rewrite expected objects from the current result.
+holds `test*` objects and, where a test compares meshes, `expected*` objects
+computed by Blender's own implementation. `make fixtures` rebuilds them from
+scripts/fixtures/; nothing here ever writes Marionette's output into them.
 """
 import os
 
@@ -13,7 +14,6 @@ import pytest
 SOURCE = os.environ.get("MARIONETTE_SOURCE",
                         os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..")))
 FIXTURES = os.path.join(SOURCE, "blend_fixtures")
-REGENERATE = os.environ.get("MARIONETTE_REGENERATE") == "1"
 
 
 @pytest.fixture
@@ -49,15 +49,9 @@ def evaluated_positions(obj):
 
 
 def assert_mesh_matches(test_obj, expected_name, atol):
-    """Compare an evaluated mesh with the fixture's expected object (or rewrite it)."""
+    """Compare an evaluated mesh with the fixture's expected object, Blender's result."""
     got = evaluated_positions(test_obj)
-    expected = bpy.data.objects[expected_name]
-    if REGENERATE:
-        expected.data.vertices.foreach_set("co", got.astype(np.float32).ravel())
-        expected.data.update()
-        bpy.ops.wm.save_mainfile()
-        return
-    want = evaluated_positions(expected)
+    want = evaluated_positions(bpy.data.objects[expected_name])
     assert got.shape == want.shape, "vertex count %d != expected %d" % (len(got), len(want))
     err = np.abs(got - want).max() if len(got) else 0.0
     assert err <= atol, "mesh differs from %s by %g (> %g)" % (expected_name, err, atol)
