@@ -14,8 +14,10 @@ import importlib
 from . import native_check
 
 # Submodules in registration order; each owns register()/unregister() and a `classes` tuple.
-_submodule_names = ("stack.properties", "stack.operators", "ffd.operators", "skin.operators", "stack.handlers",
-                    "ui", "stack.ui", "cage.operators", "cage.ui", "ik.properties", "ik.operators", "ik.handlers", "ik.ui", "blendshape.registration")
+# (The order of the handlers' work is the dispatcher's, from what each part reads: not this one.)
+_submodule_names = ("dispatch", "stack.properties", "stack.operators", "ffd.operators", "skin.operators",
+                    "stack.handlers", "ui", "stack.ui", "cage.operators", "cage.ui", "ik.properties",
+                    "ik.operators", "ik.handlers", "ik.ui", "blendshape.registration")
 _registered = []
 
 

@@ -53,9 +53,10 @@ def _ms(fn):
 
 
 def _live_handlers():
+    from marionette import dispatch
     from marionette.ik import handlers as ik_handlers
     from marionette.stack import handlers as stack_handlers
-    return stack_handlers, ik_handlers
+    return stack_handlers, ik_handlers, dispatch
 
 
 def blender_side(obj):

@@ -20,9 +20,10 @@ def alternating_ms(ours, theirs, repeat=15, warmup=2):
     machine's drift between runs cancels. Marionette's handlers are off while
     theirs() runs: Blender's side pays nothing for ours (the handlers
     scan every update, whatever changed)."""
+    from marionette import dispatch
     from marionette.ik import handlers as ik_handlers
     from marionette.stack import handlers as stack_handlers
-    ours_handlers = (stack_handlers, ik_handlers)
+    ours_handlers = (stack_handlers, ik_handlers, dispatch)
     times = ([], [])
     for i in range(repeat + warmup):
         for side, fn in enumerate((ours, theirs)):

@@ -166,6 +166,9 @@ class BlendshapeKind(DeformerKind):
                     "(or add the deformer with marionette.blendshape_add) so Marionette mixes them" % deformer.name)
         return None
 
+    def reads(self, obj, deformer):
+        return ()  # only obj's own shape keys
+
     def signature(self, obj, deformer):
         return (structure(obj, self.settings(deformer).threshold), key_weights(obj).tobytes(),
                 obj.active_shape_key_index)

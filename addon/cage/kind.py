@@ -49,6 +49,9 @@ class CageKind(DeformerKind):
         """The evaluated cage in mesh space, read once per evaluation."""
         return memo(obj, deformer, lambda: binding.cage_positions(obj, deformer.control))
 
+    def reads(self, obj, deformer):
+        return (deformer.control,) if deformer.control else ()  # its cage mesh
+
     def signature(self, obj, deformer):
         s = self.settings(deformer)
         record = binding.info(obj, s)

@@ -8,10 +8,10 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
+from ..matrices import matrix_rows
 from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
-from ..util import matrix_rows
 from .settings import MarionetteFFDSettings
 
 MIN_POINTS, MAX_POINTS = 2, 64
@@ -89,6 +89,9 @@ class FFDKind(DeformerKind):
             return (mesh_to_lattice(obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w), lo, hi,
                     deformed_points(lat_obj))
         return memo(obj, deformer, read)
+
+    def reads(self, obj, deformer):
+        return (deformer.control,) if deformer.control else ()  # its lattice
 
     def signature(self, obj, deformer):
         matrix, dims, lo, hi, points = self.lattice_state(obj, deformer)

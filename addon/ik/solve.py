@@ -21,10 +21,28 @@ MAX_TARGET_STEP = 1.0  # live Jacobian solves: the largest step, a fraction of t
 
 
 class _State:
-    """What was last solved and written for one chain."""
+    """What was last solved and written for one chain: its bones as read at rest_key, the
+    model in its root frame, and the last signature, result and write."""
     __slots__ = ("rest_key", "bones", "indices", "rest", "lengths", "settings", "root", "model", "signature",
                  "result", "stored", "frames", "connected", "root_rigid", "origin", "reach", "prepared",
                  "bone_index")
+
+    def __init__(self, obj, rest_key, bones):
+        self.rest_key, self.bones = rest_key, [b.name for b in bones]
+        self.indices = [obj.pose.bones.find(b.name) for b in bones]
+        self.bone_index = {name: j for j, name in enumerate(self.bones)}
+        self.rest, self.lengths = rig.rest_transforms(bones)
+        self.connected = bool(np.abs(self.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * self.lengths.sum())
+        self.settings = rig.ik_settings(bones)
+        self.root = self.model = self.root_rigid = self.origin = self.reach = None
+        self.signature = self.result = self.stored = self.frames = self.prepared = None
+
+    def place(self, root, root_key):
+        """The model in the root frame `root` (a Matrix; root_key its tuple)."""
+        self.model, self.root = rig.model(root, self.rest, self.lengths, self.settings), root_key
+        self.root_rigid = Matrix(rig.rigid(root).tolist())
+        self.origin, self.reach = self.root_rigid.translation[:], self.model.reach
+        self.prepared = None
 
 
 _states = {}  # (armature name, chain index) -> _State
@@ -120,72 +138,84 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     if not chain.enabled:
         _states.pop(key, None)
         return None
-    state = _states.get(key)
+    try:
+        state = _chain_state(obj, chain, _states.get(key), pose_unchanged)
+    except rig.ChainError as ex:
+        return _fail(key, chain, str(ex))
+    root, signature = _goals(obj, chain, state, posed, pose_unchanged)
+    if state.signature == signature and not force:
+        _keep(obj, state, pose_unchanged, posed)
+        return state
+    try:
+        _solve(state, chain, root, signature)
+    except ValueError as ex:  # native.InvalidInput: NaN targets and the like
+        return _fail(key, chain, "IK solve failed: %s" % ex)
+    # Unless the armature was updated, its pose is what the last write (or check) left.
+    known = state.stored if pose_unchanged and state.stored is not None else None
+    state.stored, wrote = pose.write(obj, state.indices, state.result.angles, state.result.rotations, known)
+    state.frames = None  # posed frames, when a later chain needs them (_Posed)
+    posed.add(state, wrote)
+    _states[key] = state
+    _set_status(chain, state.result.error, state.result.iterations)
+    return state
+
+
+def _fail(key, chain, problem):
+    _states.pop(key, None)
+    _set_status(chain, problem=problem)
+    return None
+
+
+def _chain_state(obj, chain, state, pose_unchanged):
+    """The chain's _State: `state` when its bones are the same, else a new one read from the
+    bones. Raises rig.ChainError when the bones or goals can't be solved."""
     if pose_unchanged and state is not None and state.rest_key is not None:
         rest_key = state.rest_key
     else:
         rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
         if state is not None and not rig.same_chain(obj, state.bones, chain.chain_length):
             state.rest_key = None  # reparented in Edit Mode
-    try:
-        if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
-            bones = None
-            rig.check_goals(obj, state.bone_index, chain)
-        else:
-            bones = rig.check(obj, chain)
-    except rig.ChainError as ex:
-        _states.pop(key, None)
-        _set_status(chain, problem=str(ex))
-        return None
-    if state is None or state.rest_key != rest_key:
-        state = _State()
-        state.rest_key, state.bones, state.root = rest_key, [b.name for b in bones], None
-        state.indices = [obj.pose.bones.find(b.name) for b in bones]
-        state.rest, state.lengths = rig.rest_transforms(bones)
-        state.connected = bool(np.abs(state.rest[1:, :3, 3]).max(initial=0.0) <= 1e-6 * state.lengths.sum())
-        state.settings = rig.ik_settings(bones)
-        state.signature, state.prepared, state.stored = None, None, None
-        state.bone_index = {name: j for j, name in enumerate(state.bones)}
+    if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
+        rig.check_goals(obj, state.bone_index, chain)
+        return state
+    return _State(obj, rest_key, rig.check(obj, chain))
+
+
+def _goals(obj, chain, state, posed, pose_unchanged):
+    """(root frame Matrix, signature (settings key, root frame, target, pole)) as evaluated now."""
     arm = evaluated(obj)
     target = rig.goal_position(arm, evaluated(chain.target), chain.target_bone)
     pole = rig.goal_position(arm, evaluated(chain.pole), chain.pole_bone) if chain.pole else None
     root = rig.root_frame(arm, obj.pose.bones[state.bones[0]], posed)
-    root_key = tuple(map(tuple, root))
     # A setting changed by hand or by animation updates the armature (_changed tags it), so
     # while it is not updated the settings are those of the last signature.
     same_settings = pose_unchanged and state.signature is not None
-    signature = (state.signature[0] if same_settings else _settings_key(chain), root_key, target, pole)
-    if state.signature == signature and not force:
-        if not pose_unchanged:
-            now = pose.current(obj, state.indices, state.stored)
-            if now is None:  # keyed over, undone or edited: put it back
-                state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations)[0]
-            else:
-                state.stored = now  # (other bones may have changed)
-        posed.add(state)
-        return state
-    if state.root != root_key:
-        state.model, state.root = rig.model(root, state.rest, state.lengths, state.settings), root_key
-        state.root_rigid = Matrix(rig.rigid(root).tolist())
-        state.origin, state.reach = state.root_rigid.translation[:], state.model.reach
-        state.prepared = None
+    settings = state.signature[0] if same_settings else _settings_key(chain)
+    return root, (settings, tuple(map(tuple, root)), target, pole)
+
+
+def _keep(obj, state, pose_unchanged, posed):
+    """Nothing to solve: make sure the bones still hold the last result."""
+    wrote = False
+    if not pose_unchanged:
+        now = pose.current(obj, state.indices, state.stored)
+        if now is None:  # keyed over, undone or edited: put it back
+            state.stored, wrote = pose.write(obj, state.indices, state.result.angles, state.result.rotations)
+        else:
+            state.stored = now  # (other bones may have changed)
+    posed.add(state, wrote)
+
+
+def _solve(state, chain, root, signature):
+    """state.result: a new solve for `signature`, rebuilding the model for a new root frame and
+    the prepared solver for new settings."""
+    if state.root != signature[1]:
+        state.place(root, signature[1])
     if state.signature is None or state.signature[0] != signature[0]:
         state.prepared = None  # the settings changed
     state.signature = signature
-    try:
-        state.result = solve_native(state, chain, target, None if pole is None else np.array(pole))
-    except ValueError as ex:  # native.InvalidInput: NaN targets and the like
-        _states.pop(key, None)
-        _set_status(chain, problem="IK solve failed: %s" % ex)
-        return None
-    # Unless the armature was updated, its pose is what the last write (or check) left.
-    known = state.stored if pose_unchanged and state.stored is not None else None
-    state.stored = pose.write(obj, state.indices, state.result.angles, state.result.rotations, known)[0]
-    state.frames = None  # posed frames, when a later chain needs them (_Posed)
-    posed.add(state)
-    _states[key] = state
-    _set_status(chain, state.result.error, state.result.iterations)
-    return state
+    target, pole = signature[2], signature[3]
+    state.result = solve_native(state, chain, target, None if pole is None else np.array(pole))
 
 
 def state(obj, index):
@@ -226,13 +256,15 @@ class _Posed:
     """{bone name: ((N, 4, 4) posed frames, index)} for the chains solved so far in one
     update (rig.root_frame's `posed`), without a dict entry per bone or frames that no
     later chain asks for."""
-    __slots__ = ("states",)
+    __slots__ = ("states", "wrote")
 
     def __init__(self):
         self.states = []
+        self.wrote = False  # whether any chain's write changed the pose
 
-    def add(self, state):
+    def add(self, state, wrote=False):
         self.states.append(state)
+        self.wrote = self.wrote or wrote
 
     def _find(self, name):
         for state in self.states:
@@ -254,13 +286,15 @@ class _Posed:
 
 
 def update(obj, force=False, pose_unchanged=False):
-    """Solve every enabled chain of armature obj that changed, in order."""
+    """Solve every enabled chain of armature obj that changed, in order. Returns whether the
+    pose changed (then Blender has to evaluate obj before anything reads its pose)."""
     if obj.mode == 'EDIT':  # bones are being rebuilt
         forget_rest(obj)
-        return
+        return False
     posed = _Posed()
     for index in _order(obj):
         update_chain(obj, index, force, pose_unchanged, posed)
+    return posed.wrote
 
 
 def _order(obj):

@@ -52,6 +52,9 @@ class SkinKind(DeformerKind):
             return names, binding.pose_matrices(obj, deformer.control, names)
         return memo(obj, deformer, read)
 
+    def reads(self, obj, deformer):
+        return (deformer.control,) if deformer.control else ()  # its armature (posed by IK, perhaps)
+
     def signature(self, obj, deformer):
         s = self.settings(deformer)
         return (self.pose(obj, deformer)[1].tobytes(), s.method, s.blend_vertex_group,

@@ -1,11 +1,12 @@
-"""Keeping deformed meshes live: depsgraph, frame, load and undo handlers.
+"""Keeping deformed meshes live: the stacks' part of the dispatcher's pass, and the pre handlers.
 
-Every handler is @persistent (it survives file loads) and shares one
-re-entrancy guard: our own writes tag the output holder (output.py), which
-triggers another depsgraph update; the guard and the per-object signature
-stop that loop, so nothing evaluates when nothing changed. Our writes never
-touch the deformed object's own mesh, so any update of that mesh is the
-user's: its rest positions or weights may have changed.
+After Blender evaluates (an update, a frame, load or undo) the dispatcher
+(addon/dispatch.py) runs the stacks, after the rigs they read (kind.reads).
+Its re-entrancy guard covers these handlers too: our own writes tag the output
+holder (output.py), which triggers another depsgraph update; the guard and the
+per-object signature stop that loop, so nothing evaluates when nothing changed.
+Our writes never touch the deformed object's own mesh, so any update of that
+mesh is the user's: its rest positions or weights may have changed.
 
 Evaluating after Blender (the post handlers) costs Blender a second
 evaluation of the object, since the new result arrives after its first. So
@@ -20,13 +21,13 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from .. import app_handlers, registry
+from .. import app_handlers, dispatch, registry
 from . import evaluate, evaluation_context, kinds
 
 _busy = False
 _modes = {}  # object name -> mode at the last update, to see Edit Mode exits
 _rendering = [False]
-_keys_moved = set()  # objects whose shape-key values the pre handler saw change (see _evaluate_scene)
+_keys_moved = set()  # objects whose shape-key values the pre handler saw change (see Stacks.run)
 stats = {"prepared": 0}
 # Object properties whose animation would change a stack's result during an evaluation.
 _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
@@ -35,39 +36,42 @@ _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
 stacks = registry.Registry(evaluate.has_stack)  # the objects with a deformer stack
 
 
-def _update(scene, depsgraph, force=False, frame_change=False):
-    global _busy
-    if _busy:
-        return
-    _busy = True
-    try:
-        updated_meshes = set()
-        if depsgraph is not None:
-            objects, meshes = registry.updated(depsgraph)
-            stacks.learn(objects)
-            if not frame_change:  # a frame change animates; it never edits a mesh's own data
-                updated_meshes = {m.name for m in meshes}
-        with evaluation_context.using(depsgraph):
-            _evaluate_scene(scene, stacks.members(scene), updated_meshes, force)
-    finally:
-        _keys_moved.clear()
-        _busy = False
+class Stacks(dispatch.Part):
+    """The deformer stacks, for the dispatcher: each reads what its live deformers' kinds
+    say (kind.reads), writes its own object, and runs after the rigs it reads."""
+    phase = dispatch.CONSUMERS
+    members = stacks
 
+    def reads(self, obj):
+        out = []
+        for d in obj.marionette.deformers:
+            if evaluate.live(d):
+                out.extend(kinds.get(d.kind).reads(obj, d))
+        return out
 
-def _evaluate_scene(scene, objects, updated_meshes, force):
-    for obj in objects:
+    def run(self, obj, p):
         mode, last = obj.mode, _modes.get(obj.name)
         _modes[obj.name] = mode
         if mode == 'EDIT':
-            continue
+            return False
         if last == 'EDIT':
             evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
-        elif obj.data.name in updated_meshes and obj.name not in _keys_moved:
+        elif obj.data.name in p.meshes and obj.name not in _keys_moved:
             # (mesh_changed tells a slider from an edit by the key values having
             # changed since the last evaluation, which for a stack evaluated
             # before Blender was the pre handler's)
             evaluate.mesh_changed(obj)
-        evaluate.evaluate(obj, force=force)
+        return evaluate.evaluate(obj, force=p.forces(self))
+
+    def end(self):
+        _keys_moved.clear()
+
+    def load(self):
+        evaluate.forget()
+        _modes.clear()
+
+
+PART = Stacks()
 
 
 def _animates_stack(obj):
@@ -83,7 +87,7 @@ def _prepare(scene, graph, time):
     """Evaluate, before Blender evaluates graph, the stacks whose every deformer
     can tell what that evaluation gives it (see the module's doc)."""
     global _busy
-    if _busy or _rendering[0] or graph is None:
+    if _busy or dispatch.busy() or _rendering[0] or graph is None:
         return
     _busy = True
     _keys_moved.clear()
@@ -130,22 +134,12 @@ def _scene_graph(scene):
 
 def request(obj):
     """Re-evaluate obj now (a setting changed); safe from property callbacks."""
-    if obj is None or _busy or not evaluate.has_stack(obj):
+    if obj is None or _busy or dispatch.busy() or not evaluate.has_stack(obj):
         return
     stacks.note(obj)
     scene = bpy.context.scene
     if scene is not None and obj.name in scene.objects:
-        _update(scene, None)
-
-
-@persistent
-def on_depsgraph_update(scene, depsgraph):
-    _update(scene, depsgraph)
-
-
-@persistent
-def on_frame_change(scene, depsgraph=None):
-    _update(scene, depsgraph, frame_change=True)
+        dispatch.update(scene, None)
 
 
 @persistent
@@ -170,16 +164,7 @@ def on_render_end(*_args):
     _rendering[0] = False
 
 
-@persistent
-def on_load(*_args):
-    stacks.forget()
-    evaluate.forget()
-    _modes.clear()
-    for scene in bpy.data.scenes:
-        _update(scene, None, force=True)
-
-
-_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load) + (
+_handlers = (
     (bpy.app.handlers.frame_change_pre, on_frame_change_pre),
     (bpy.app.handlers.depsgraph_update_pre, on_depsgraph_update_pre),
     (bpy.app.handlers.render_init, on_render_init),
@@ -189,8 +174,10 @@ _handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load) + (
 
 def register():
     stacks.forget()
+    dispatch.add(PART)
     app_handlers.add(_handlers)
 
 
 def unregister():
     app_handlers.remove(_handlers)
+    dispatch.remove(PART)

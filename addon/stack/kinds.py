@@ -11,6 +11,8 @@ The stack knows nothing about any of them beyond this interface:
     nested_settings        PropertyGroups that Settings holds, registered before it
     check(obj, d)          an error message when it cannot evaluate, else None
     signature(obj, d)      a hashable that changes whenever its result would
+    reads(obj, d)          the objects its result depends on (its armature, lattice, cage):
+                           the dispatcher runs whatever writes them (IK) first (addon/dispatch.py)
     deform(obj, d, P, out) write deformed positions of P (#V by 3 float32) into out
     draw(layout, d)        its settings in the stack panel
     forget(obj)            drop any cache held for obj (undo, reload, rebind)
@@ -76,6 +78,10 @@ class DeformerKind:
 
     def signature(self, obj, deformer):
         return ()
+
+    def reads(self, obj, deformer):
+        """The objects d reads; by default its control object."""
+        return () if deformer.control is None else (deformer.control,)
 
     def deform(self, obj, deformer, positions, out):
         raise NotImplementedError

@@ -1,0 +1,205 @@
+"""One handler pass for every Marionette part that follows the scene: rigs before meshes.
+
+Blender calls depsgraph_update_post after it evaluated an edit, and
+frame_change_post after it evaluated a new frame (a render calls it with the
+render's own depsgraph); when a handler tags anything, Blender evaluates once
+more, without calling handlers. So whatever Marionette writes in one pass must
+be complete by the end of it: a Skin that read its armature before IK wrote
+that armature's pose would show the pose of the frame before.
+
+Each part (the IK rigs, the deformer stacks; later spring bones, retarget
+previews, vehicles) registers a Part here. A Part has a Registry of the objects
+it keeps live (registry.py) and says, for each of them:
+
+    reads(obj)    the objects its result depends on (a skin its armature, an FFD its
+                  lattice, a cage its cage mesh, an IK rig its targets and poles);
+                  their parents are read too, the dispatcher adds them
+    writes(obj)   the objects it changes (its armature, its mesh)
+    run(obj, p)   bring obj up to date in pass p; True when it wrote something
+
+and phase: PRODUCERS (poses) run before CONSUMERS (stacks) unless reads say
+otherwise. One pass walks depsgraph.updates once (registry.updated), lets every
+Registry learn from it, orders the members so that each writer runs before its
+readers, and runs them. A member that reads an object written earlier in the
+pass (IK wrote the armature a Skin reads) would see Blender's evaluation from
+before that write, so the dispatcher first lets Blender evaluate what was
+written (depsgraph.update(), once before the first such reader: in a frame with
+IK and skins, once). That moves the rigs' re-evaluation Blender would do after
+the handlers into the pass; its follow-up evaluation then has only the readers'
+results left. So the stack evaluates once per change, with the pose of the
+current frame, in the viewport and in `blender -b -a` (the render's depsgraph).
+A cycle (two rigs aiming at each other) runs in priority order: one of its
+members reads the other's previous result.
+
+No part knows another: a new rig or kind only declares what it reads and writes.
+"""
+import bpy
+from bpy.app.handlers import persistent
+
+from . import app_handlers, registry
+from .stack import evaluation_context
+
+PRODUCERS, CONSUMERS = 0, 1
+
+_parts = []      # registered Parts, by phase
+_busy = [False]  # one re-entrancy guard for every part (our writes trigger updates)
+stats = {"passes": 0, "flushes": 0}
+
+
+class Part:
+    """What the dispatcher asks of one part; see the module's doc."""
+    phase = CONSUMERS
+    members = None  # registry.Registry
+
+    def reads(self, obj):
+        return ()
+
+    def writes(self, obj):
+        return (obj,)
+
+    def run(self, obj, p):
+        return False
+
+    def end(self):
+        """The pass is over (its results are in)."""
+
+    def load(self):
+        """A file was loaded, or undo/redo: drop what was cached."""
+
+
+class Pass:
+    """What one pass knows: the updated objects' names (None: unknown, check everything),
+    the meshes whose geometry changed (empty on a frame change: it animates, never edits
+    a mesh's own data), and what to evaluate even if unchanged (force: True, or one Part)."""
+    __slots__ = ("names", "meshes", "force")
+
+    def __init__(self, objects, meshes, force):
+        self.names = None if objects is None else {o.name for o in objects}
+        self.meshes = {m.name for m in meshes}
+        self.force = force
+
+    def forces(self, part):
+        return self.force is True or self.force is part
+
+
+def add(part):
+    if part not in _parts:
+        _parts.append(part)
+        _parts.sort(key=lambda p: p.phase)
+
+
+def remove(part):
+    if part in _parts:
+        _parts.remove(part)
+
+
+def busy():
+    """True while a pass runs: property callbacks and pre handlers then do nothing."""
+    return _busy[0]
+
+
+def update(scene, depsgraph=None, frame_change=False, force=False):
+    """One pass over scene: depsgraph's updates (None: unknown) learnt, then every member run
+    in order. force: True, or the one Part whose members evaluate even if unchanged."""
+    if _busy[0] or scene is None:
+        return
+    _busy[0] = True
+    try:
+        stats["passes"] += 1
+        objects, meshes = registry.updated(depsgraph) if depsgraph is not None else (None, ())
+        if objects is not None:
+            for part in _parts:
+                part.members.learn(objects)
+        p = Pass(objects, () if frame_change else meshes, force)
+        with evaluation_context.using(depsgraph):
+            _run(_order([(part, obj) for part in _parts for obj in part.members.members(scene)]), p, depsgraph)
+    finally:
+        for part in _parts:
+            part.end()
+        _busy[0] = False
+
+
+def _run(work, p, depsgraph):
+    written = set()  # objects written in this pass that Blender has not evaluated since
+    for part, obj, reads in work:
+        if written and not written.isdisjoint(reads if reads is not None else _reads(part, obj)):
+            _flush(depsgraph)
+            written.clear()
+        if part.run(obj, p):
+            written.update(part.writes(obj))
+
+
+def _flush(depsgraph):
+    """Let Blender evaluate what was written so far (our handlers are busy meanwhile)."""
+    stats["flushes"] += 1
+    (depsgraph if depsgraph is not None else evaluation_context.depsgraph()).update()
+
+
+def _reads(part, obj):
+    """part's reads of obj and their parents (an empty parented to a posed bone moves with it)."""
+    out = set()
+    for o in part.reads(obj):
+        while o is not None and o not in out:
+            out.add(o)
+            o = o.parent
+    return out
+
+
+def _order(work):
+    """[(part, obj, reads or None)]: work with every writer before the members reading what
+    it writes, else in priority order (phase, then registration). reads is computed here
+    when there is anything to order, else left to _run (which needs it only after a write)."""
+    if len(work) < 2:
+        return [(part, obj, None) for part, obj in work]
+    reads = [_reads(part, obj) for part, obj in work]
+    writers = {}
+    for i, (part, obj) in enumerate(work):
+        for o in part.writes(obj):
+            writers.setdefault(o, []).append(i)
+    needs = [sorted({j for o in r for j in writers.get(o, ()) if j != i}) for i, r in enumerate(reads)]
+    order, state = [], [0] * len(work)  # state: 0 new, 1 on the path (a cycle), 2 placed
+
+    def place(i):
+        if state[i]:
+            return
+        state[i] = 1
+        for j in needs[i]:
+            place(j)
+        state[i] = 2
+        order.append(i)
+    if any(needs):
+        for i in range(len(work)):
+            place(i)
+    else:
+        order = range(len(work))
+    return [(work[i][0], work[i][1], reads[i]) for i in order]
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph):
+    update(scene, depsgraph)
+
+
+@persistent
+def on_frame_change(scene, depsgraph=None):
+    update(scene, depsgraph, frame_change=True)
+
+
+@persistent
+def on_load(*_args):
+    for part in _parts:
+        part.members.forget()
+        part.load()
+    for scene in bpy.data.scenes:
+        update(scene, None, force=True)
+
+
+_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load)
+
+
+def register():
+    app_handlers.add(_handlers)
+
+
+def unregister():
+    app_handlers.remove(_handlers)
