@@ -8,10 +8,10 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
-from ..matrices import matrix_rows
 from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
+from ..util import matrix_rows
 from .settings import MarionetteFFDSettings
 
 MIN_POINTS, MAX_POINTS = 2, 64
