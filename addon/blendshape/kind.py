@@ -21,6 +21,7 @@ the mix is a kept full mix plus those keys alone (see Mix).
 import numpy as np
 
 from .. import native
+from ..stack import cache
 from ..stack.evaluation_context import evaluated
 from ..stack.inputs import key_positions
 from ..stack.kinds import DeformerKind
@@ -28,8 +29,9 @@ from .settings import MarionetteBlendshapeSettings
 
 PIN_WAS_ON = "marionette_pin_was_on"  # on an object whose pin Marionette set: the pin before
 
-_cache = {}  # object name -> (structure, SparseDeltas, reference name)
-_mixes = {}  # object name -> Mix: a full mix that later mixes start from
+# The deltas are the stack cache's shared "blendshape deltas" of the object,
+# (structure, SparseDeltas, reference name), which the solve operators read too;
+# the deformer's state holds its "mix", the Mix that later mixes start from.
 stats = {"full": 0, "incremental": 0}
 
 
@@ -84,14 +86,14 @@ def structure(obj, threshold):
 
 def key_deltas(obj, threshold):
     """SparseDeltas of every non-reference key against its relative key
-    (vertex-group weights baked in), cached per object."""
-    from ..stack import evaluate
+    (vertex-group weights baked in), cached per object (the stack's cache)."""
     key = obj.data.shape_keys
     shape = structure(obj, threshold)
-    cached = _cache.get(obj.name)
+    stack = cache.of(obj)
+    cached = stack.shared.get("blendshape deltas")
     if cached is not None and cached[0] == shape:
         return cached[1]
-    inputs = evaluate.inputs_of(obj)
+    inputs = stack.inputs
     known = inputs.keys or {}
     positions = {}
 
@@ -108,7 +110,7 @@ def key_deltas(obj, threshold):
         if b.vertex_group in obj.vertex_groups:  # Blender ignores a missing group
             weights = inputs.weights_of(obj, b.vertex_group, False)
         deltas.add(co(b.relative_key), co(b), threshold=threshold, weights=weights)
-    _cache[obj.name] = (shape, deltas, key.reference_key.name)
+    stack.shared["blendshape deltas"] = (shape, deltas, key.reference_key.name)
     return deltas
 
 
@@ -169,38 +171,33 @@ class BlendshapeKind(DeformerKind):
     def reads(self, obj, deformer):
         return ()  # only obj's own shape keys
 
-    def signature(self, obj, deformer):
+    def signature(self, ctx, deformer):
+        obj = ctx.obj
         return (structure(obj, self.settings(deformer).threshold), key_weights(obj).tobytes(),
                 obj.active_shape_key_index)
 
-    def deform(self, obj, deformer, positions, out):
-        from ..stack import evaluate
+    def deform(self, ctx, deformer, positions, out):
+        obj = ctx.obj
         deltas = key_deltas(obj, self.settings(deformer).threshold)
         base = positions
         if not pinned_to_reference(obj):
             # Blender (and the stack's input) show the pinned key: take its offset off.
-            inputs = evaluate.inputs_of(obj)
+            inputs = ctx.inputs
             active, reference = obj.active_shape_key, obj.data.shape_keys.reference_key
             base = positions - (inputs.key_of(obj, active.name) - inputs.key_of(obj, reference.name))
         weights = key_weights(obj)
-        mix = _mixes.get(obj.name)
+        state = ctx.state(deformer)
+        mix = state.get("mix")
         if mix is None or not mix.into(deltas, base, weights, out):
-            mix = _mixes[obj.name] = Mix(deltas, base, weights)
+            mix = state["mix"] = Mix(deltas, base, weights)
             out[...] = mix.anchor
 
     def draw(self, layout, deformer):
         layout.prop(self.settings(deformer), "threshold")
-        cached = _cache.get(deformer.id_data.name)
+        stack = cache.peek(deformer.id_data)
+        cached = stack.shared.get("blendshape deltas") if stack is not None else None
         if cached is not None:
             layout.label(text="%d keys, %.1f%% of vertices stored" % (cached[1].count, 100 * cached[1].density))
-
-    def forget(self, obj):
-        if obj is None:
-            _cache.clear()
-            _mixes.clear()
-        else:
-            _cache.pop(obj.name, None)
-            _mixes.pop(obj.name, None)
 
 
 KIND = BlendshapeKind()

@@ -22,7 +22,6 @@ What is not continuous is the closest point itself across a medial axis
 (e.g. over the opening of an open cage): bind meshes that lie on one side of
 the surface, as with Blender's Surface Deform.
 """
-from ..stack.evaluate import memo
 from ..stack.kinds import DeformerKind
 from . import binding, topology
 from .settings import MarionetteCageSettings
@@ -45,27 +44,27 @@ class CageKind(DeformerKind):
             return "%s: the cage can't be the deformed mesh itself" % deformer.name
         return binding.problem(obj, deformer)
 
-    def cage_positions(self, obj, deformer):
+    def cage_positions(self, ctx, deformer):
         """The evaluated cage in mesh space, read once per evaluation."""
-        return memo(obj, deformer, lambda: binding.cage_positions(obj, deformer.control))
+        return ctx.memo(deformer, lambda: binding.cage_positions(ctx.obj, deformer.control))
 
     def reads(self, obj, deformer):
         return (deformer.control,) if deformer.control else ()  # its cage mesh
 
-    def signature(self, obj, deformer):
+    def signature(self, ctx, deformer):
         s = self.settings(deformer)
-        record = binding.info(obj, s)
+        record = binding.info(ctx.obj, s)
         try:
-            cage = self.cage_positions(obj, deformer).tobytes()
+            cage = self.cage_positions(ctx, deformer).tobytes()
         except topology.TopologyError as ex:
             cage = str(ex)  # deform() reports it
         return (s.binding, int(record["generation"]), topology.crease_key(*topology.creases(deformer.control.data)),
                 s.max_distance, s.falloff, cage)
 
-    def deform(self, obj, deformer, positions, out):
+    def deform(self, ctx, deformer, positions, out):
         try:
-            st = binding.state(obj, deformer)
-            controls = topology.controls(self.cage_positions(obj, deformer), st.patches)
+            st = binding.state(ctx.obj, deformer)
+            controls = topology.controls(self.cage_positions(ctx, deformer), st.patches)
         except topology.TopologyError as ex:
             raise ValueError(str(ex)) from None
         st.deform(controls, positions, out)
@@ -83,9 +82,6 @@ class CageKind(DeformerKind):
 
     def removed(self, obj, deformer):
         binding.remove(obj, self.settings(deformer))
-
-    def forget(self, obj):
-        binding.forget(obj)
 
 
 KIND = CageKind()

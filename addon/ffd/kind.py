@@ -8,7 +8,6 @@ the region it deforms. Degree per axis = points - 1 (Sederberg-Parry).
 import numpy as np
 
 from .. import native
-from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.kinds import DeformerKind
 from ..util import matrix_rows
@@ -17,7 +16,7 @@ from .settings import MarionetteFFDSettings
 MIN_POINTS, MAX_POINTS = 2, 64
 
 
-_grid_bounds = {}  # (lattice name, points) -> (corners, min, max) of the rest grid, read outside Edit Mode
+_grid_bounds = {}  # (lattice name_full, points) -> (corners, min, max) of the rest grid, read outside Edit Mode
 
 
 def grid_bounds(lattice_obj):
@@ -31,7 +30,7 @@ def grid_bounds(lattice_obj):
     apart around the origin, which is the fallback."""
     lat = lattice_obj.data
     dims = (lat.points_u, lat.points_v, lat.points_w)
-    key = (lat.name, dims)
+    key = (lat.name_full, dims)
     if not lat.is_editmode:
         points = lat.points
         first, last = points[0].co[:], points[len(points) - 1].co[:]
@@ -80,26 +79,27 @@ class FFDKind(DeformerKind):
                 deformer.name, deformer.control.name, *dims, MIN_POINTS, MAX_POINTS)
         return None
 
-    def lattice_state(self, obj, deformer):
-        """(mesh -> lattice matrix, points per axis, grid min, grid max, deformed points)."""
+    def lattice_state(self, ctx, deformer):
+        """(mesh -> lattice matrix, points per axis, grid min, grid max, deformed points),
+        read once per evaluation."""
         def read():
             lat_obj = deformer.control
             lat = lat_obj.data
             lo, hi = grid_bounds(lat_obj)
-            return (mesh_to_lattice(obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w), lo, hi,
+            return (mesh_to_lattice(ctx.obj, lat_obj), (lat.points_u, lat.points_v, lat.points_w), lo, hi,
                     deformed_points(lat_obj))
-        return memo(obj, deformer, read)
+        return ctx.memo(deformer, read)
 
     def reads(self, obj, deformer):
         return (deformer.control,) if deformer.control else ()  # its lattice
 
-    def signature(self, obj, deformer):
-        matrix, dims, lo, hi, points = self.lattice_state(obj, deformer)
+    def signature(self, ctx, deformer):
+        matrix, dims, lo, hi, points = self.lattice_state(ctx, deformer)
         s = self.settings(deformer)
         return (matrix.tobytes(), dims, lo.tobytes(), hi.tobytes(), points.tobytes(), s.outside, s.falloff)
 
-    def deform(self, obj, deformer, positions, out):
-        matrix, dims, lo, hi, points = self.lattice_state(obj, deformer)
+    def deform(self, ctx, deformer, positions, out):
+        matrix, dims, lo, hi, points = self.lattice_state(ctx, deformer)
         s = self.settings(deformer)
         native.ffd(positions, matrix, dims, points, lo, hi, outside=s.outside, falloff=s.falloff, out=out)
 

@@ -13,18 +13,10 @@ import math
 
 import numpy as np
 
-from ..stack.evaluate import memo
 from ..stack.evaluation_context import evaluated
 from ..stack.inputs import key_positions
 
 _AXIS = {'ROT_X': 0, 'ROT_Y': 1, 'ROT_Z': 2}
-_deltas = {}  # (object name, key name) -> #V by 3 float32 key - relative key
-
-
-def forget(obj=None):
-    for key in list(_deltas):
-        if obj is None or key[0] == obj.name:
-            del _deltas[key]
 
 
 def angle(armature_obj, corrective):
@@ -51,33 +43,35 @@ def check(obj, deformer, settings):
     return None
 
 
-def betas(obj, deformer):
+def betas(ctx, deformer):
     """Every corrective's beta, computed once per evaluation."""
-    return memo(obj, deformer, lambda: [beta(deformer.control, c) for c in deformer.skin.correctives], "betas")
+    return ctx.memo(deformer, lambda: [beta(deformer.control, c) for c in deformer.skin.correctives], "betas")
 
 
-def signature(obj, deformer):
+def signature(ctx, deformer):
     """The correctives' betas (the pose matrices already cover the angles'
     source, but a changed range or key must re-evaluate too)."""
     return tuple((c.shape_key, c.bone, c.channel, b)
-                 for c, b in zip(deformer.skin.correctives, betas(obj, deformer)))
+                 for c, b in zip(deformer.skin.correctives, betas(ctx, deformer)))
 
 
-def delta(obj, name):
-    cached = _deltas.get((obj.name, name))
+def delta(ctx, deformer, name):
+    """#V by 3 float32 key - its relative key, kept in the deformer's state."""
+    obj = ctx.obj
+    deltas = ctx.state(deformer).setdefault("corrective deltas", {})  # key name -> delta
+    cached = deltas.get(name)
     if cached is None or len(cached) != len(obj.data.vertices):
         block = obj.data.shape_keys.key_blocks[name]
-        cached = key_positions(block) - key_positions(block.relative_key)
-        _deltas[(obj.name, name)] = cached
+        cached = deltas[name] = key_positions(block) - key_positions(block.relative_key)
     return cached
 
 
-def apply(obj, deformer, positions):
+def apply(ctx, deformer, positions):
     """positions plus every corrective's beta * delta (positions itself when none is on)."""
     out = positions
-    for c, b in zip(deformer.skin.correctives, betas(obj, deformer)):
+    for c, b in zip(deformer.skin.correctives, betas(ctx, deformer)):
         if b > 0.0:
-            out = out + np.float32(b) * delta(obj, c.shape_key)
+            out = out + np.float32(b) * delta(ctx, deformer, c.shape_key)
     return out
 
 

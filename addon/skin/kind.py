@@ -9,7 +9,7 @@ the rest frame, so the skin carries them with the bones.
 import numpy as np
 
 from .. import native
-from ..stack.evaluate import inputs_of, memo, new_pass
+from ..stack.evaluation_context import EvaluationContext
 from ..stack.kinds import DeformerKind
 from . import binding, correctives
 from .settings import MarionetteSkinBone, MarionetteSkinCorrective, MarionetteSkinSettings
@@ -45,36 +45,36 @@ class SkinKind(DeformerKind):
                 deformer.name, s.blend_vertex_group, obj.name)
         return correctives.check(obj, deformer, s)
 
-    def pose(self, obj, deformer):
+    def pose(self, ctx, deformer):
         """(bone names of the bind, #B by 4 by 4 posed H_i), read once per evaluation."""
         def read():
             names = self.settings(deformer).bones.keys()
-            return names, binding.pose_matrices(obj, deformer.control, names)
-        return memo(obj, deformer, read)
+            return names, binding.pose_matrices(ctx.obj, deformer.control, names)
+        return ctx.memo(deformer, read)
 
     def reads(self, obj, deformer):
         return (deformer.control,) if deformer.control else ()  # its armature (posed by IK, perhaps)
 
-    def signature(self, obj, deformer):
+    def signature(self, ctx, deformer):
         s = self.settings(deformer)
-        return (self.pose(obj, deformer)[1].tobytes(), s.method, s.blend_vertex_group,
-                correctives.signature(obj, deformer))
+        return (self.pose(ctx, deformer)[1].tobytes(), s.method, s.blend_vertex_group,
+                correctives.signature(ctx, deformer))
 
-    def matrices(self, obj, deformer):
-        names, pose = self.pose(obj, deformer)
+    def matrices(self, ctx, deformer):
+        names, pose = self.pose(ctx, deformer)
         return names, native.skin_matrices(pose, binding.stored_inverses(self.settings(deformer)))
 
-    def deform(self, obj, deformer, positions, out):
+    def deform(self, ctx, deformer, positions, out):
         s = self.settings(deformer)
-        names, skin = self.matrices(obj, deformer)
-        table = binding.influences(obj, deformer, names)
-        source = correctives.apply(obj, deformer, positions)
+        names, skin = self.matrices(ctx, deformer)
+        table = binding.influences(ctx, deformer, names)
+        source = correctives.apply(ctx, deformer, positions)
         if s.method == 'LBS':
             native.lbs(source, skin, table, out=out)
         elif s.method == 'DQS':
             native.dqs(source, skin, table, out=out)
         else:
-            blend = inputs_of(obj).weights_of(obj, s.blend_vertex_group, False)
+            blend = ctx.inputs.weights_of(ctx.obj, s.blend_vertex_group, False)
             native.skin_blend(source, skin, table, blend, out=out)
 
     def draw(self, layout, deformer):
@@ -87,10 +87,6 @@ class SkinKind(DeformerKind):
         row.label(text="%d bones bound" % len(s.bones), icon='BONE_DATA')
         row.operator("marionette.skin_rebind", text="Rebind", icon='FILE_REFRESH')
         correctives.draw(layout, obj, deformer, s)
-
-    def forget(self, obj):
-        binding.forget(obj)
-        correctives.forget(obj)
 
 
 KIND = SkinKind()
@@ -112,14 +108,14 @@ def normals(obj, deformer_name=None):
     mesh.vertices.foreach_get("co", rest)
     rest_normals = np.empty_like(rest)
     mesh.vertices.foreach_get("normal", rest_normals)
-    new_pass()  # read the pose as it is now
-    names, skin = KIND.matrices(obj, deformer)
-    table = binding.influences(obj, deformer, names)
+    ctx = EvaluationContext(obj)  # read the pose as it is now
+    names, skin = KIND.matrices(ctx, deformer)
+    table = binding.influences(ctx, deformer, names)
     s = KIND.settings(deformer)
     rest, rest_normals = rest.reshape(-1, 3), rest_normals.reshape(-1, 3)
     if s.method == 'LBS':
         return native.lbs(rest, skin, table, normals=rest_normals)[1]
     if s.method == 'DQS':
         return native.dqs(rest, skin, table, normals=rest_normals)[1]
-    blend = inputs_of(obj).weights_of(obj, s.blend_vertex_group, False)
+    blend = ctx.inputs.weights_of(obj, s.blend_vertex_group, False)
     return native.skin_blend(rest, skin, table, blend, normals=rest_normals)[1]

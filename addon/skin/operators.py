@@ -2,7 +2,7 @@
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..stack import handlers, stack_ops
+from ..stack import evaluate, handlers, stack_ops
 from . import binding
 from .settings import CHANNELS, METHODS
 
@@ -107,7 +107,7 @@ class MARIONETTE_OT_skin_rebind(bpy.types.Operator):
             self.report({'ERROR'}, "%s has no deform bones" % arm.name)
             return {'CANCELLED'}
         binding.bind(obj, deformer.skin, arm)
-        binding.forget(obj)
+        evaluate.forget(obj, deformer)
         handlers.request(obj)
         self.report({'INFO'}, "Rebound %s to %d bones of %s" % (obj.name, len(deformer.skin.bones), arm.name))
         return {'FINISHED'}

@@ -4,67 +4,68 @@ The stack runs top to bottom: each enabled deformer reads the previous
 result, and its output is blended back by strength x vertex-group weight.
 The result goes out through output.py. Nothing is written to the rest mesh.
 """
+import random
+
 import numpy as np
 
-from . import kinds, output
-from .inputs import MeshInputs, ShapeKeyError
+from . import cache, kinds, output
+from .evaluation_context import EvaluationContext
+from .inputs import ShapeKeyError
 
-_inputs = {}      # object name -> MeshInputs
-_signatures = {}  # object name -> signature of its last evaluation
-_results = {}     # object name -> last evaluated positions (#V by 3 float32)
-_buffers = {}     # (object name, what) -> an array reused by every evaluation (see _reused)
 stats = {"evaluations": 0}
 # Names of the objects whose every live deformer's kind can evaluate before
 # Blender (kind.prepare), as of their last evaluation: the pre handlers look
 # at these alone. A stale entry costs nothing but a fallback to evaluating
 # after Blender (which always checks), so a stack edit is seen at its next evaluation.
 preparable = set()
-_pass = [0]       # numbers evaluations, so that a kind's signature and deform can share work
-_memo = {}        # (object name, deformer name, what) -> (pass, value)
-def new_pass():
-    """Start a new evaluation: memo() values of the last one are stale."""
-    _pass[0] += 1
 
 
-def memo(obj, deformer, compute, what="state"):
-    """compute() once per evaluation of obj's stack: what a kind's signature
-    reads (a pose, lattice points) its deform then reuses instead of reading again."""
-    key = (obj.name, deformer.name, what)
-    hit = _memo.get(key)
-    if hit is not None and hit[0] == _pass[0]:
-        return hit[1]
-    value = compute()
-    _memo[key] = (_pass[0], value)
-    return value
+def context(obj):
+    """A new evaluation of obj's stack (see EvaluationContext)."""
+    return EvaluationContext(obj)
 
 
-def check(obj, deformer, kind):
+def check(ctx, deformer, kind):
     """kind.check, once per evaluation (the signature and the run both ask)."""
-    return memo(obj, deformer, lambda: kind.check(obj, deformer), "check")
+    return ctx.memo(deformer, lambda: kind.check(ctx.obj, deformer), "check")
 
 
 def inputs_of(obj):
-    cache = _inputs.get(obj.name)
-    if cache is None:
-        cache = _inputs[obj.name] = MeshInputs()
-    return cache
+    return cache.of(obj).inputs
 
 
-def forget(obj=None):
-    """Drop caches (of one object, or all): after undo, reload or an edit."""
-    names = [obj.name] if obj is not None else list(_inputs)
-    _memo.clear()
+def forget(obj=None, deformer=None):
+    """Drop cached state (of one deformer, one object, or all): after undo,
+    reload or an edit (cache.forget)."""
     if obj is None:
         preparable.clear()
-    else:
+    elif deformer is None:
         preparable.discard(obj.name)
-    for name in names:
-        _inputs.pop(name, None)
-        _signatures.pop(name, None)
-        _results.pop(name, None)
-        _buffers.pop((name, "result"), None)
-    for kind in kinds.load().values():
-        kind.forget(obj)
+    cache.forget(obj, deformer)
+
+
+def new_uid(stack, taken=None):
+    """A deformer uid unused in stack: random, so that deformers of objects made
+    apart (a deleted object and a new one of its name) hardly ever share one."""
+    taken = {d.uid for d in stack.deformers} if taken is None else taken
+    while True:
+        uid = random.randrange(1, 1 << 31)
+        if uid not in taken:
+            return uid
+
+
+def _repair_uids(obj, deformers):
+    """Give every deformer without a uid (added by a script, or from a file
+    made before uids), or sharing one with a deformer above it, a new one."""
+    taken = set()
+    for d in deformers:
+        if d.uid == 0 or d.uid in taken:
+            uid = new_uid(obj.marionette, taken | {e.uid for e in deformers})
+            try:
+                d.uid = uid
+            except AttributeError:  # linked data: read-only (its states may then be shared)
+                pass
+        taken.add(d.uid)
 
 
 def has_stack(obj):
@@ -74,16 +75,21 @@ def has_stack(obj):
 KEY_PART = 2  # where the shape keys' state sits in a signature
 
 
-def signature(obj):
+def signature(ctx):
     """Everything the result depends on, except the rest mesh (checked apart)."""
+    obj = ctx.obj
     stack = obj.marionette
-    parts = [len(obj.data.vertices), stack.baked, inputs_of(obj).key_signature(obj),
+    deformers = stack.deformers
+    uids = [d.uid for d in deformers]
+    if 0 in uids or len(set(uids)) != len(uids):
+        _repair_uids(obj, deformers)
+    parts = [len(obj.data.vertices), stack.baked, ctx.inputs.key_signature(obj),
              tuple(obj.vertex_groups.keys()), output.kind_for(obj)]
-    for d in stack.deformers:
+    for d in deformers:
         kind = kinds.get(d.kind)
         parts.append((d.kind, d.enabled, d.strength, d.vertex_group, d.invert_vertex_group,
                       d.control.name if d.control else None,
-                      kind.signature(obj, d) if live(d) and check(obj, d, kind) is None else None))
+                      kind.signature(ctx, d) if live(d) and check(ctx, d, kind) is None else None))
     return tuple(parts)
 
 
@@ -92,13 +98,13 @@ def _set_error(deformer, message):
         deformer.error = message
 
 
-def _reused(obj, what, like):
-    """obj's array `what`, shaped like `like`, kept between evaluations: a fresh
-    #V by 3 array every evaluation costs its page faults again (~5 ms at 1M)."""
-    key = (obj.name, what)
-    buffer = _buffers.get(key)
+def _reused(ctx, what, like):
+    """The stack's array `what`, shaped like `like`, kept between evaluations: a
+    fresh #V by 3 array every evaluation costs its page faults again (~5 ms at 1M)."""
+    buffers = ctx.cache.buffers
+    buffer = buffers.get(what)
     if buffer is None or buffer.shape != like.shape or buffer.dtype != like.dtype:
-        buffer = _buffers[key] = np.empty_like(like)
+        buffer = buffers[what] = np.empty_like(like)
     return buffer
 
 
@@ -106,15 +112,15 @@ def live(d):
     return d.enabled and d.strength > 0.0
 
 
-def run(obj, positions, deformers, fresh=True, reuse=False):
+def run(obj, positions, deformers, ctx=None, reuse=False):
     """Deform `positions` (#V by 3 float32) through `deformers`; returns (result, applied).
 
     Deformers that can't evaluate are skipped with their error recorded.
+    ctx: the evaluation this run belongs to (its signature's), else a new one.
     reuse: the last deformer writes into obj's reused result array, which the
     next evaluation overwrites (kinds may keep their inputs, never see it)."""
-    if fresh:
-        new_pass()
-    cache = inputs_of(obj)
+    ctx = ctx or EvaluationContext(obj)
+    cache = ctx.inputs
     current = positions
     applied = 0
     last = max((i for i, d in enumerate(deformers) if live(d)), default=-1) if reuse else -1
@@ -124,7 +130,7 @@ def run(obj, positions, deformers, fresh=True, reuse=False):
             continue
         kind = kinds.get(d.kind)
         all_prepare = all_prepare and kinds.can_prepare(kind)
-        problem = check(obj, d, kind)
+        problem = check(ctx, d, kind)
         weights = None
         if problem is None:
             try:
@@ -132,9 +138,9 @@ def run(obj, positions, deformers, fresh=True, reuse=False):
             except KeyError as ex:
                 problem = "%s: %s" % (d.name, ex.args[0])
         if problem is None:
-            out = _reused(obj, "result", current) if i == last else np.empty_like(current)
+            out = _reused(ctx, "result", current) if i == last else np.empty_like(current)
             try:
-                kind.deform(obj, d, current, out)
+                kind.deform(ctx, d, current, out)
             except ValueError as ex:
                 problem = "%s: %s" % (d.name, ex)
         _set_error(d, problem or "")
@@ -156,24 +162,25 @@ def evaluate(obj, force=False):
     """Bring obj's shown shape up to date. Returns True when it evaluated."""
     if not has_stack(obj) or obj.mode == 'EDIT':
         return False
-    new_pass()
-    sig = signature(obj)
-    if not force and _signatures.get(obj.name) == sig:
+    ctx = EvaluationContext(obj)
+    sig = signature(ctx)
+    stack = ctx.cache
+    if not force and stack.signature == sig:
         return False
-    _signatures[obj.name] = sig
+    stack.signature = sig
     stats["evaluations"] += 1
     if obj.marionette.baked:
         output.mute(obj)  # the Mesh Cache modifier plays the bake instead
         return True
     try:
-        positions = inputs_of(obj).positions(obj)
+        positions = ctx.inputs.positions(obj)
     except ShapeKeyError as ex:
         for d in obj.marionette.deformers:
             _set_error(d, str(ex))
         output.mute(obj)
         return True
-    result, applied = run(obj, positions, obj.marionette.deformers, fresh=False, reuse=True)
-    _results[obj.name] = result
+    result, applied = run(obj, positions, obj.marionette.deformers, ctx, reuse=True)
+    stack.result = result
     if applied:
         output.write(obj, result, positions)
     else:
@@ -185,7 +192,7 @@ def result(obj):
     """The last evaluated positions of obj (#V by 3 float32), evaluating if needed;
     the next evaluation overwrites them (copy to keep)."""
     evaluate(obj)
-    res = _results.get(obj.name)
+    res = cache.of(obj).result
     if res is None or len(res) != len(obj.data.vertices):
         res = inputs_of(obj).positions(obj)
     return res
@@ -197,14 +204,14 @@ def mesh_changed(obj):
     Blender reports a mesh as updated when only its shape keys' values changed
     (a slider); its rest and weights are untouched then, and re-reading the
     weights costs seconds at a million vertices, so that case is told apart."""
-    cache = inputs_of(obj)
-    last = _signatures.get(obj.name)
-    if last is not None and last[KEY_PART] != cache.key_signature(obj):
+    stack = cache.of(obj)
+    inputs = stack.inputs
+    last = stack.signature
+    if last is not None and last[KEY_PART] != inputs.key_signature(obj):
         return
-    if cache.weights or cache.table is not None:
-        cache.forget_weights()
-        _signatures.pop(obj.name, None)
-    if cache.rest_changed(obj):
-        _signatures.pop(obj.name, None)
-        for kind in kinds.load().values():
-            kind.forget(obj)
+    if inputs.weights or inputs.table is not None:
+        inputs.forget_weights()
+        stack.signature = None
+    if inputs.rest_changed(obj):
+        stack.signature = None
+        stack.deformers.clear()  # every deformer's state was made from the old rest

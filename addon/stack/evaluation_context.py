@@ -1,5 +1,9 @@
-"""Which depsgraph the stack reads animated data from while it evaluates."""
+"""What one evaluation of a stack shares with its deformers' kinds: which
+depsgraph it reads animated data from, the mesh inputs, the stack's cache and
+a memo of this evaluation (EvaluationContext)."""
 import bpy
+
+from . import cache
 
 _current = [None]  # the depsgraph a handler is running for, if any
 
@@ -28,3 +32,50 @@ class using:
 
     def __exit__(self, *exc):
         _current[0] = self.previous
+
+
+_MISSING = object()
+
+
+class EvaluationContext:
+    """One evaluation (one pass) of obj's stack, handed to each kind's
+    signature and deform. The signature and the deform of one evaluation get
+    the same context, so memo() lets the deform reuse what the signature read
+    (a pose, lattice points) instead of reading it again; a new evaluation is
+    a new context, whose memo starts empty.
+
+        obj          the object whose stack evaluates
+        depsgraph    the depsgraph animated data is read from (the handler's,
+                     a render's own, else the context's; looked up when first asked)
+        inputs       obj's stack.inputs.MeshInputs (rest, shape keys, weights)
+        state(d)     d's own dict, kept between evaluations (the stack's cache,
+                     under (obj.name_full, d.uid)); forgotten on undo, reload and edits
+        memo(d, compute, what)   compute() once in this evaluation, per deformer and `what`
+    """
+    __slots__ = ("obj", "cache", "inputs", "_depsgraph", "_memo")
+
+    def __init__(self, obj):
+        self.obj = obj
+        self.cache = cache.of(obj)
+        self.inputs = self.cache.inputs
+        self._depsgraph = _current[0]
+        self._memo = {}
+
+    @property
+    def depsgraph(self):
+        if self._depsgraph is None:  # (finding the context's costs: only when read)
+            self._depsgraph = depsgraph()
+        return self._depsgraph
+
+    def evaluated(self, id_data):
+        return id_data.evaluated_get(self.depsgraph)
+
+    def state(self, deformer):
+        return self.cache.of(deformer)
+
+    def memo(self, deformer, compute, what="state"):
+        key = (deformer.uid, what)
+        value = self._memo.get(key, _MISSING)
+        if value is _MISSING:
+            value = self._memo[key] = compute()
+        return value

@@ -3,7 +3,7 @@ and vertex-group weights. Both are cached per mesh and re-read only when the
 mesh itself changed, never on a plain control or frame change."""
 import numpy as np
 
-from .evaluation_context import evaluated
+from . import evaluation_context  # (a module: evaluation_context imports the cache, which imports this)
 
 
 class ShapeKeyError(ValueError):
@@ -112,7 +112,7 @@ class MeshInputs:
         key = obj.data.shape_keys
         if key is None:
             return None
-        key = evaluated(key)  # animated values, in renders too
+        key = evaluation_context.evaluated(key)  # animated values, in renders too
         return (key.use_relative, obj.show_only_shape_key, obj.active_shape_key_index,
                 tuple((b.name, b.value, b.mute, b.vertex_group, b.relative_key.name) for b in key.key_blocks))
 
@@ -123,7 +123,7 @@ class MeshInputs:
             return self.rest_of(obj)
         if not key.use_relative:
             raise ShapeKeyError("absolute shape keys are not supported; use relative shape keys")
-        key = evaluated(key)  # animated values, in renders too
+        key = evaluation_context.evaluated(key)  # animated values, in renders too
         blocks = key.key_blocks
         reference = key.reference_key
         if obj.show_only_shape_key:

@@ -10,17 +10,28 @@ The stack knows nothing about any of them beyond this interface:
     Settings               its bpy.types.PropertyGroup (registered before the stack)
     nested_settings        PropertyGroups that Settings holds, registered before it
     check(obj, d)          an error message when it cannot evaluate, else None
-    signature(obj, d)      a hashable that changes whenever its result would
+    signature(ctx, d)      a hashable that changes whenever its result would
     reads(obj, d)          the objects its result depends on (its armature, lattice, cage):
                            the dispatcher runs whatever writes them (IK) first (addon/dispatch.py)
-    deform(obj, d, P, out) write deformed positions of P (#V by 3 float32) into out
+    deform(ctx, d, P, out) write deformed positions of P (#V by 3 float32) into out
     draw(layout, d)        its settings in the stack panel
-    forget(obj)            drop any cache held for obj (undo, reload, rebind)
     removed(obj, d)        d is leaving the stack (removed or applied): drop what it stored on obj
     prepare(obj, d, graph, time)  before Blender evaluates graph (at `time`, or None for an update
                            at the same frame): make what d reads from graph what that evaluation
                            will give, so the stack evaluates first; False when it can't tell
     apply_problem          why deformer_apply can't apply this kind, or "" when it can
+
+ctx is the evaluation's EvaluationContext (evaluation_context.py): ctx.obj, the
+depsgraph to read animated data from, ctx.inputs (rest, shape keys, weights),
+ctx.memo(d, compute, what) for what the signature reads and the deform reuses
+in the same evaluation, and ctx.state(d), d's dict kept between evaluations.
+A kind keeps nothing of its own: whatever it derives (influences, bindings,
+deltas) goes in ctx.state(d), which the stack's cache (cache.py) files under
+(obj.name_full, d.uid) and forgets on undo, reload, Edit Mode exits, rest
+changes and removal of d. A deformer's uid is its identity: hidden, set when
+it is added, kept by undo, save, append and object duplicates, renewed when
+missing or taken in its stack. Its name is the user's, unique in its stack,
+and never a key.
 """
 import importlib
 
@@ -76,20 +87,17 @@ class DeformerKind:
                 deformer.name, control.name, control.type.lower(), " or ".join(t.lower() for t in self.control_types))
         return None
 
-    def signature(self, obj, deformer):
+    def signature(self, ctx, deformer):
         return ()
 
     def reads(self, obj, deformer):
         """The objects d reads; by default its control object."""
         return () if deformer.control is None else (deformer.control,)
 
-    def deform(self, obj, deformer, positions, out):
+    def deform(self, ctx, deformer, positions, out):
         raise NotImplementedError
 
     def draw(self, layout, deformer):
-        pass
-
-    def forget(self, obj):
         pass
 
     def removed(self, obj, deformer):

@@ -7,6 +7,19 @@ from ..util import tag
 from . import kinds
 
 
+def _renamed(self, context):
+    # Names stay unique in a stack, as Blender keeps modifier names (a taken
+    # name gets .001); the stack's caches go by uid, so a name is only a name.
+    from .stack_ops import unique_name
+    obj = self.id_data
+    if obj is not None and hasattr(obj, "marionette"):
+        name = unique_name(obj, self.name, exclude=self)
+        if name != self.name:
+            self.name = name  # (runs this again, then finds it unique)
+            return
+    tag(self, context)
+
+
 def _control_poll(self, obj):
     kind = kinds.get(self.kind)
     return not kind.control_types or obj.type in kind.control_types
@@ -15,7 +28,12 @@ def _control_poll(self, obj):
 class MarionetteDeformer(bpy.types.PropertyGroup):
     # Settings of every kind are added in register() as PointerProperties.
     __annotations__ = {
-        "name": StringProperty(name="Name", default="Deformer", update=tag),
+        "name": StringProperty(name="Name", default="Deformer", update=_renamed),
+        # The deformer's identity for the stack's caches (stack/cache.py): set when it is added,
+        # kept by undo, save, append and object duplicates (told apart by the object), and
+        # renewed when it is missing or taken in its stack (evaluate.signature).
+        "uid": IntProperty(name="Identity", default=0, options={'HIDDEN'},
+                           description="This deformer's identity in the stack's caches"),
         "kind": EnumProperty(name="Kind", items=kinds.enum_items(), update=tag),
         "enabled": BoolProperty(name="Enabled", default=True, update=tag,
                                 description="Evaluate this deformer (viewport and render)"),

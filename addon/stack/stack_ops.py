@@ -2,8 +2,9 @@
 from . import evaluate, handlers, kinds, output
 
 
-def unique_name(obj, base):
-    names = {d.name for d in obj.marionette.deformers}
+def unique_name(obj, base, exclude=None):
+    """base, or base.001, .002... when another deformer of obj's stack (not `exclude`) has it."""
+    names = {d.name for d in obj.marionette.deformers if exclude is None or d != exclude}
     if base not in names:
         return base
     i = 1
@@ -25,9 +26,13 @@ def active_deformer(obj, kind):
 def add_deformer(obj, kind, name, control=None):
     """Append a deformer of `kind` to obj's stack and make it active."""
     stack = obj.marionette
+    if len(stack.deformers) == 0:
+        evaluate.forget(obj)  # whatever an object of this name kept before is not this stack's
+    uid = evaluate.new_uid(stack)
     d = stack.deformers.add()
+    d.uid = uid  # (first: the name's update below may evaluate the stack)
     d.kind = kind
-    d.name = unique_name(obj, name)
+    d.name = unique_name(obj, name, exclude=d)
     d.control = control
     stack.active_index = len(stack.deformers) - 1
     output.modifier(obj)  # the output path exists from the first deformer on
@@ -39,6 +44,7 @@ def remove_deformer(obj, index):
     stack = obj.marionette
     d = stack.deformers[index]
     kinds.get(d.kind).removed(obj, d)
+    evaluate.forget(obj, d)
     stack.deformers.remove(index)
     stack.active_index = min(stack.active_index, max(len(stack.deformers) - 1, 0))
     if len(stack.deformers) == 0:

@@ -86,7 +86,7 @@ def test_incremental_updates_do_not_drift(face):
     assert worst < 1e-5
     assert kind.stats["incremental"] - before["incremental"] > 40 and kind.stats["full"] - before["full"] <= 3
     got = evaluated_positions(face)
-    kind.KIND.forget(face)  # a fresh full mix at the same values: the updates left no drift
+    evaluate.forget(face)  # a fresh full mix at the same values: the updates left no drift
     evaluate.evaluate(face, force=True)
     assert np.abs(got - evaluated_positions(face)).max() < 1e-6
 
