@@ -4,7 +4,7 @@ BLENDER ?= blender
 JOBS    ?= $(shell nproc)
 BLENDER_RUN = $(BLENDER) -b --factory-startup --python-exit-code 1
 
-.PHONY: all deps configure build install test demo bench fixtures package clean
+.PHONY: all deps configure build install test demo bench fixtures package bare-root-test clean
 
 all: build
 
@@ -37,6 +37,11 @@ package: build
 	@rm -f $(BUILD)/marionette.zip
 	@cd $(BUILD)/stage/addons && find marionette -name __pycache__ -prune -o -type f -print | zip -q ../../marionette.zip -@
 	@echo "marionette: $(BUILD)/marionette.zip (Preferences > Add-ons > Install)"
+
+# The README's `make test` and `make demo` in a bare debootstrapped Debian 12 root (as root).
+BARE_ROOT ?= /var/tmp/marionette-bare-root
+bare-root-test:
+	@scripts/bare-root-check.sh $(BARE_ROOT)
 
 clean:
 	rm -rf $(BUILD)
