@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 from .. import native
+from ..stack import cache
 from ..stack.evaluation_context import evaluated
 from ..util import matrix_rows
 from . import topology
@@ -144,8 +145,9 @@ def store(obj, deformer, bound):
         s.surface = bound.surface
     if s.boundary_smooth != bound.boundary:
         s.boundary_smooth = bound.boundary
-    forget(obj)
-    _distances[(obj.name, p)] = bound.distance
+    state = cache.deformer(obj, deformer)
+    state.clear()
+    state["distances"] = bound.distance
     mesh.update_tag()
 
 
@@ -165,7 +167,6 @@ def remove(obj, settings):
             obj.data.attributes.remove(attr)
     if p in obj.data.keys():
         del obj.data[p]
-    forget(obj)
 
 
 def stored_creases(record):
@@ -231,20 +232,19 @@ class State:
         self.binding.displace(controls, positions, self.rest_result, self.weights, out=out)
 
 
-_states = {}     # (object name, prefix) -> State
-_distances = {}  # (object name, prefix) -> distances to the rest surface, for weight changes
-
+# In each cage deformer's state (the stack's cache): "state", its State, and
+# "distances", the vertices' distances to the rest surface, for weight changes.
 
 def state(obj, deformer, net=None):
     """The deforming state of a checked deformer (binding.problem() is None):
     cached until a rebind or a crease change of the cage."""
-    key = (obj.name, deformer.cage.binding)
-    st = _states.get(key)
+    kept = cache.deformer(obj, deformer)
+    st = kept.get("state")
     record = info(obj, deformer.cage)
     if st is not None and st.generation == int(record["generation"]) and \
             st.crease_key == topology.crease_key(*topology.creases(deformer.control.data)):
         return st
-    st = _states[key] = State(obj, deformer, net or topology.Net(deformer.control.data))
+    st = kept["state"] = State(obj, deformer, net or topology.Net(deformer.control.data))
     return st
 
 
@@ -253,24 +253,20 @@ def refresh_weights(obj, settings):
     record = info(obj, settings) if obj is not None and obj.type == 'MESH' else None
     if record is None or obj.data.attributes.get(settings.binding + "_weight") is None:
         return
-    key = (obj.name, settings.binding)
-    distance = _distances.get(key)
+    deformer = next((d for d in obj.marionette.deformers if d.kind == 'CAGE' and d.cage == settings), None)
+    if deformer is None:
+        return
+    kept = cache.deformer(obj, deformer)
+    distance = kept.get("distances")
     if distance is None or len(distance) != len(obj.data.vertices):
-        deformer = next((d for d in obj.marionette.deformers if d.kind == 'CAGE' and d.cage == settings), None)
-        if deformer is None or deformer.control is None or problem(obj, deformer):
+        if deformer.control is None or problem(obj, deformer):
             return
         st = state(obj, deformer)
         positions, _, _ = st.rest_family.evaluate(st.rest_controls, st.faces, st.uv.astype(np.float64))
-        distance = _distances[key] = np.linalg.norm(st.rest_result - positions, axis=1)
+        distance = kept["distances"] = np.linalg.norm(st.rest_result - positions, axis=1)
     weights = falloff_weights(distance, settings.max_distance, settings.falloff)
     obj.data.attributes[settings.binding + "_weight"].data.foreach_set("value", weights)
-    st = _states.get(key)
+    st = kept.get("state")
     if st is not None:
         st.weights = None if np.all(weights == 1.0) else weights
 
-
-def forget(obj=None):
-    for key in [k for k in _states if obj is None or k[0] == obj.name]:
-        del _states[key]
-    if obj is None:
-        _distances.clear()

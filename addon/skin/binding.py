@@ -13,7 +13,6 @@ parented to its armature, the usual rig, behaves the same either way).
 import numpy as np
 
 from .. import native
-from ..stack.evaluate import inputs_of
 from ..stack.evaluation_context import evaluated
 from ..stack.inputs import table_rows
 from ..util import matrix_rows
@@ -81,21 +80,15 @@ def unmatched_groups(obj, armature_obj, exempt=()):
     return [g.name for g in obj.vertex_groups if g.name not in bones and g.name not in exempt]
 
 
-_influences = {}  # (object name, deformer name) -> (weight table, bone names, SkinInfluences)
-
-
-def forget(obj=None):
-    for key in list(_influences):
-        if obj is None or key[0] == obj.name:
-            del _influences[key]
-
-
-def influences(obj, deformer, names):
-    """The SkinInfluences of obj for bones `names` (the bind's order), from
-    the vertex groups named after them; normalised as Blender does."""
-    table = inputs_of(obj).weight_table_of(obj)
+def influences(ctx, deformer, names):
+    """The SkinInfluences of ctx.obj for bones `names` (the bind's order), from
+    the vertex groups named after them; normalised as Blender does. Kept in
+    the deformer's state until the weights or the bind's bones change."""
+    obj = ctx.obj
+    table = ctx.inputs.weight_table_of(obj)
     names = tuple(names)
-    cached = _influences.get((obj.name, deformer.name))
+    state = ctx.state(deformer)
+    cached = state.get("influences")  # (weight table, bone names, SkinInfluences)
     # The cache holds the table itself: compared by identity, and kept alive
     # so that a new table can never reuse its id.
     if cached is not None and cached[0] is table and cached[1] == names:
@@ -111,5 +104,5 @@ def influences(obj, deformer, names):
     kept_offsets = np.zeros_like(offsets)
     np.cumsum(np.bincount(rows, minlength=len(offsets) - 1), out=kept_offsets[1:])
     result = native.skin_influences(kept_offsets, bones[keep], weights[keep], max(len(names), 1), normalize=True)
-    _influences[(obj.name, deformer.name)] = (table, names, result)
+    state["influences"] = (table, names, result)
     return result
