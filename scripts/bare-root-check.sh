@@ -36,6 +36,7 @@ mounts_under() { awk -v r="$root" '$2 == r || index($2, r "/") == 1 {print $2}' 
 cleanup() {
   local rc=$? pid left
   trap - EXIT INT TERM
+  rm -f "${times_file:-}"
   [ -z "${phase_pid:-}" ] || { kill -TERM -- "-$phase_pid" 2>/dev/null && sleep 2; } || true
   # Processes whose root directory is the chroot: TERM, then KILL, each by its pid.
   for sig in TERM KILL; do
@@ -63,11 +64,17 @@ trap 'exit 130' INT TERM
 
 # phase NAME CMD...: runs CMD in a subshell under set -e (so its first failing command stops it),
 # records its duration, and fails the check with NAME if it fails.
+# cpu: CPU seconds (user + system) of this shell's finished children so far (`times` must run in
+# this shell, not in a $(...) subshell).
+times_file=$(mktemp)
+cpu_now() { times >"$times_file"; cpu=$(awk 'NR == 2 {gsub(/[ms]/, " "); print $1 * 60 + $2 + $3 * 60 + $4}' "$times_file"); }
+
 phase_pid=""
 phase() {
-  local name=$1 t0 rc
+  local name=$1 t0 c0 rc
   shift
   t0=$(date +%s)
+  cpu_now; c0=$cpu
   say "== $name"
   # In the background, in a process group of its own (set -m), and waited for: a TERM or INT
   # reaches the trap at once, and the cleanup stops the phase's whole group by its id.
@@ -77,7 +84,8 @@ phase() {
   set +m
   wait "$phase_pid" && rc=0 || rc=$?
   phase_pid=""
-  phases+=("$(printf '%-22s %5d s' "$name" $(( $(date +%s) - t0 )))")
+  cpu_now
+  phases+=("$(printf '%-18s %6d %8.0f' "$name" $(( $(date +%s) - t0 )) "$(awk -v a="$c0" -v b="$cpu" 'BEGIN {print b - a}')")")
   [ "$rc" -eq 0 ] || fail "$name (exit $rc)"
 }
 
@@ -171,9 +179,11 @@ phase "make test"         make_test
 phase "make demo"         in_checkout make demo
 phase "demo picture"      demo_picture
 
-say "every phase passed; times (s):"
+say "every phase passed; seconds (wall, and CPU user+system of all its processes):"
+printf '    %-18s %6s %8s\n' phase wall cpu
 printf '    %s\n' "${phases[@]}"
-printf '    %-22s %5d s\n' total $(( $(date +%s) - t_start ))
+cpu_now
+printf '    %-18s %6d %8.0f\n' total $(( $(date +%s) - t_start )) "$cpu"
 # CTest's summary as the plain closing line CI reads.
 sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2 \1/p' "$log_dir/make-test.log" \
   | awk '{printf "bare-root: %d passed, %d failed\n", $1 - $2, $2}'
