@@ -221,6 +221,33 @@ def test_one_walk_of_the_updates_per_update(open_fixture, monkeypatch):
     assert np.abs(evaluated_positions(obj) - _lbs(obj, arm)).max() < 1e-5
 
 
+def test_blender_evaluates_each_object_once_per_frame(open_fixture, tmp_path):
+    """What Blender evaluates per frame_set (--debug-depsgraph-eval, in a child Blender with the
+    add-on): the rig's pose, the Armature-modifier twin, the holder and the skinned mesh, once each."""
+    import os
+    import subprocess
+    _ik_scene(open_fixture)
+    path = str(tmp_path / "rig.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    probe = ("import bpy\n"
+             "for f in %r:\n"
+             "    print('FRAME', f, flush=True)\n"
+             "    bpy.context.scene.frame_set(f)\n"
+             "print('FRAME end', flush=True)\n" % (FRAMES,))
+    run = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", path, "--addons", "marionette",
+                          "--debug-depsgraph-eval", "--python-exit-code", "1", "--python-expr", probe],
+                         capture_output=True, text=True, timeout=120, env=dict(os.environ))
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    frames = run.stdout.split("FRAME ")[1:-1]
+    assert len(frames) == len(FRAMES)
+    for text in frames:
+        f = text.split()[0]
+        for what in ("BKE_pose_eval_init on OBik_rig", "BKE_object_eval_uber_data on OBtwin",
+                     "BKE_object_eval_uber_data on OBMarionette output skinned",
+                     "BKE_object_eval_uber_data on OBskinned "):
+            assert text.count(what) == 1, "frame %s: %r %d times" % (f, what, text.count(what))
+
+
 def test_dispatcher_handlers_are_persistent():
     from marionette import dispatch
     for handler_list, fn in dispatch._handlers:
