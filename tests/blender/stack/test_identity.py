@@ -78,18 +78,24 @@ def test_two_deformers_of_one_name_each_deform_by_their_own_lattice(two_ffds):
     assert np.abs(evaluated_positions(obj) - chained(obj, (first, second))).max() < TOL
     bend(first, dx=-0.2)
     assert np.abs(evaluated_positions(obj) - chained(obj, (first, second))).max() < TOL
+    uids = [d.uid for d in stack]  # added without one: given one on first sight
+    assert all(uids) and len(set(uids)) == 2
 
 
 def test_uids_are_set_on_add_unique_and_survive_undo(two_ffds):
     obj, first, second = two_ffds
+    from marionette.stack import cache
     uids = [d.uid for d in obj.marionette.deformers]
     assert all(uids) and len(set(uids)) == 2
+    kept = cache.peek(obj)
+    assert kept is not None
     bpy.ops.ed.undo_push(message="before")
     bend(second, dz=0.6)
     bpy.ops.ed.undo_push(message="bent")
     bpy.ops.ed.undo()
     obj = bpy.data.objects["Sphere"]
     assert [d.uid for d in obj.marionette.deformers] == uids
+    assert cache.peek(obj) is not kept  # undo forgets the stack's cache, as a reload does
     first, second = (d.control for d in obj.marionette.deformers)
     assert np.abs(evaluated_positions(obj) - chained(obj, (first, second))).max() < TOL
 
