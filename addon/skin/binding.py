@@ -1,14 +1,21 @@
 """What a skin is bound to: the bind matrices B_i^-1 taken once by skin_add,
-and the vertex -> bone influences read from vertex groups named after bones.
+and the vertex -> bone influences read from vertex groups named after bones;
+and the skinning matrices M_i of each evaluation, in the deformer's bind space.
 
-Spaces. Everything is in the mesh's object space, where the stack works:
-    B_i^-1 = (Ao L_i)^-1 Mo         at bind time (L_i = bone.matrix_local)
-    H_i    = Mo^-1 Ao P_i           each frame   (P_i = pose_bone.matrix)
-    M_i    = H_i B_i^-1
-With the objects where they were at bind, M_i is exactly the product Blender's
-Armature modifier uses (Mo^-1 Ao P_i L_i^-1 Ao^-1 Mo). Moving the armature
-object later moves the skin with it, as a skeleton's root does in Maya (a mesh
-parented to its armature, the usual rig, behaves the same either way).
+Spaces. The stack works in the mesh's object space (Mo: the mesh object's
+world matrix, Ao the armature object's, P_i = pose_bone.matrix, L_i =
+bone.matrix_local, all as evaluated now; a subscript b: at bind time).
+    ARMATURE (Blender's Armature modifier, the default): the bones act in the
+        armature object's space, C = Ao^-1 Mo taking the mesh there:
+            M_i = C^-1 (P_i L_i^-1) C
+        P_i L_i^-1 is Blender's own pose_bone.matrix_channel, so the rest pose
+        is read live as the modifier reads it, and the stored bind is unused.
+        Moving the armature object leaves an unparented mesh where it is.
+    WORLD (Maya's skinCluster): the bones act in world space from the bind,
+            B_i^-1 = (Ao_b L_i)^-1 Mo_b  (stored),   M_i = Mo^-1 Ao P_i B_i^-1,
+        so moving the armature object by T moves the mesh by T in world space.
+With the objects where they were at bind the two are the same product, and a
+mesh parented to its armature (the usual rig) keeps C, so it agrees either way.
 """
 import numpy as np
 
@@ -46,17 +53,42 @@ def stored_inverses(settings):
     return flat.reshape(-1, 4, 4).astype(np.float64)
 
 
-def pose_matrices(obj, armature_obj, names):
-    """#B by 4 by 4 H_i = Mo^-1 Ao P_i of the named bones, from the evaluated pose."""
-    arm = evaluated(armature_obj)
-    pose_bones = arm.pose.bones
+def skinning(ctx, deformer, names):
+    """(M, frame) for the bind's bones `names`, from the evaluated objects: M the
+    #B by 4 by 4 skinning matrices M_i and frame None, M acting in the mesh's
+    object space; or, for DQS and BLEND in ARMATURE space when C is not a
+    similarity (a non-uniformly scaled or sheared armature or mesh object), M
+    the armature-space P_i L_i^-1 and frame C: a dual quaternion blend commutes
+    with moving, turning and uniformly scaling its space, not with this, and
+    Blender blends in the armature's space."""
+    settings = deformer.skin
+    arm = ctx.evaluated(deformer.control)
+    mesh_world = ctx.evaluated(ctx.obj).matrix_world
+    if settings.bind_space == 'WORLD':
+        pose = _bone_matrices(arm.pose.bones, "matrix", names)
+        to_mesh = matrix_rows(mesh_world.inverted_safe() @ arm.matrix_world)
+        return native.skin_matrices(to_mesh @ pose, stored_inverses(settings)), None
+    channels = _bone_matrices(arm.pose.bones, "matrix_channel", names)
+    to_arm = matrix_rows(arm.matrix_world.inverted_safe() @ mesh_world)
+    if settings.method != 'LBS' and not _similarity(to_arm):
+        return channels, to_arm
+    return matrix_rows(mesh_world.inverted_safe() @ arm.matrix_world) @ channels @ to_arm, None
+
+
+def _similarity(m):
+    """Whether affine m's 3x3 part is a rotation (or reflection) times a uniform scale."""
+    a = m[:3, :3]
+    gram = a.T @ a
+    scale = np.trace(gram) / 3.0
+    return np.abs(gram - scale * np.eye(3)).max() <= 1e-5 * scale
+
+
+def _bone_matrices(pose_bones, field, names):
+    """#B by 4 by 4 float64 matrices `field` of the pose bones `names`, in that order."""
     flat = np.empty(len(pose_bones) * 16, dtype=np.float32)
-    pose_bones.foreach_get("matrix", flat)
+    pose_bones.foreach_get(field, flat)
     # RNA matrices are stored column by column.
-    pose = flat.reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)
-    pose = pose[_bone_order(pose_bones, names)]
-    to_mesh = matrix_rows(evaluated(obj).matrix_world.inverted_safe() @ arm.matrix_world)
-    return to_mesh @ pose
+    return flat.reshape(-1, 4, 4).transpose(0, 2, 1).astype(np.float64)[_bone_order(pose_bones, names)]
 
 
 _orders = {}  # (pose bone names, bind names) -> their indices; bones are rarely renamed

@@ -1,10 +1,12 @@
 """The skin deformer kind: LBS, DQS or a per-vertex blend of both, driven by
 a Blender armature, with corrective shapes driven by joint angles.
 
-Each evaluation computes M_i = H_i B_i^-1 once per bone (binding.py) and the
-native kernel evaluates v'' = sum_i w_i M_i v' for the stack's input v' (rest,
-shape keys and every deformer above). Correctives are added to v' first, in
-the rest frame, so the skin carries them with the bones.
+Each evaluation computes the skinning matrices M_i once per bone, in the
+deformer's bind space (binding.skinning), and the native kernel evaluates
+v'' = sum_i w_i M_i v' for the stack's input v' (rest, shape keys and every
+deformer above). Correctives are added to v' first, in the rest frame, so the
+skin carries them with the bones. skin() is the one place the method is run,
+for the deformer and for normals().
 """
 import numpy as np
 
@@ -45,11 +47,11 @@ class SkinKind(DeformerKind):
                 deformer.name, s.blend_vertex_group, obj.name)
         return correctives.check(obj, deformer, s)
 
-    def pose(self, ctx, deformer):
-        """(bone names of the bind, #B by 4 by 4 posed H_i), read once per evaluation."""
+    def matrices(self, ctx, deformer):
+        """(bone names of the bind, M, frame) of binding.skinning, read once per evaluation."""
         def read():
             names = self.settings(deformer).bones.keys()
-            return names, binding.pose_matrices(ctx.obj, deformer.control, names)
+            return (names,) + binding.skinning(ctx, deformer, names)
         return ctx.memo(deformer, read)
 
     def reads(self, obj, deformer):
@@ -57,30 +59,39 @@ class SkinKind(DeformerKind):
 
     def signature(self, ctx, deformer):
         s = self.settings(deformer)
-        return (self.pose(ctx, deformer)[1].tobytes(), s.method, s.blend_vertex_group,
+        _, skin, frame = self.matrices(ctx, deformer)  # pose, placements, bind space and bind
+        return (skin.tobytes(), None if frame is None else frame.tobytes(), s.method, s.blend_vertex_group,
                 correctives.signature(ctx, deformer))
 
-    def matrices(self, ctx, deformer):
-        names, pose = self.pose(ctx, deformer)
-        return names, native.skin_matrices(pose, binding.stored_inverses(self.settings(deformer)))
-
     def deform(self, ctx, deformer, positions, out):
+        self.skin(ctx, deformer, correctives.apply(ctx, deformer, positions), out=out)
+
+    def skin(self, ctx, deformer, positions, normals=None, out=None):
+        """positions (and normals) skinned by the deformer's method in its bind
+        space: what the kernel returns (positions, or positions and normals)."""
         s = self.settings(deformer)
-        names, skin = self.matrices(ctx, deformer)
-        table = binding.influences(ctx, deformer, names)
-        source = correctives.apply(ctx, deformer, positions)
-        if s.method == 'LBS':
-            native.lbs(source, skin, table, out=out)
-        elif s.method == 'DQS':
-            native.dqs(source, skin, table, out=out)
-        else:
-            blend = ctx.inputs.weights_of(ctx.obj, s.blend_vertex_group, False)
-            native.skin_blend(source, skin, table, blend, out=out)
+        names, skin, frame = self.matrices(ctx, deformer)
+        args = [binding.influences(ctx, deformer, names)]
+        if s.method == 'BLEND':
+            args.append(ctx.inputs.weights_of(ctx.obj, s.blend_vertex_group, False))
+        if frame is None:
+            return _KERNELS[s.method](positions, skin, *args, normals=normals, out=out)
+        # In the armature's space and back (binding.skinning); normals by the inverse transpose.
+        a = frame[:3, :3]
+        if normals is not None:
+            normals = normals @ np.linalg.inv(a).astype(np.float32)
+        result = _KERNELS[s.method](_affine(positions, frame), skin, *args, normals=normals)
+        moved = _affine(result if normals is None else result[0], np.linalg.inv(frame), out=out)
+        if normals is None:
+            return moved
+        turned = result[1] @ a.astype(np.float32)
+        return moved, turned / np.linalg.norm(turned, axis=1, keepdims=True)
 
     def draw(self, layout, deformer):
         s = self.settings(deformer)
         obj = deformer.id_data
         layout.prop(s, "method")
+        layout.prop(s, "bind_space")
         if s.method == 'BLEND':
             layout.prop_search(s, "blend_vertex_group", obj, "vertex_groups", text="Blend Group")
         row = layout.row(align=True)
@@ -90,6 +101,14 @@ class SkinKind(DeformerKind):
 
 
 KIND = SkinKind()
+_KERNELS = {'LBS': native.lbs, 'DQS': native.dqs, 'BLEND': native.skin_blend}
+
+
+def _affine(points, m, out=None):
+    """#V by 3 float32 points mapped by the 4 by 4 affine m (into out when given)."""
+    out = np.matmul(points, m[:3, :3].T.astype(np.float32), out=out)
+    out += m[:3, 3].astype(np.float32)
+    return out
 
 
 def normals(obj, deformer_name=None):
@@ -109,13 +128,4 @@ def normals(obj, deformer_name=None):
     rest_normals = np.empty_like(rest)
     mesh.vertices.foreach_get("normal", rest_normals)
     ctx = EvaluationContext(obj)  # read the pose as it is now
-    names, skin = KIND.matrices(ctx, deformer)
-    table = binding.influences(ctx, deformer, names)
-    s = KIND.settings(deformer)
-    rest, rest_normals = rest.reshape(-1, 3), rest_normals.reshape(-1, 3)
-    if s.method == 'LBS':
-        return native.lbs(rest, skin, table, normals=rest_normals)[1]
-    if s.method == 'DQS':
-        return native.dqs(rest, skin, table, normals=rest_normals)[1]
-    blend = ctx.inputs.weights_of(obj, s.blend_vertex_group, False)
-    return native.skin_blend(rest, skin, table, blend, normals=rest_normals)[1]
+    return KIND.skin(ctx, deformer, rest.reshape(-1, 3), normals=rest_normals.reshape(-1, 3))[1]

@@ -4,7 +4,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from ..stack import evaluate, handlers, stack_ops
 from . import binding
-from .settings import CHANNELS, METHODS
+from .settings import BIND_SPACES, CHANNELS, METHODS
 
 
 def _active_skin(context):
@@ -20,6 +20,9 @@ class MARIONETTE_OT_skin_add(bpy.types.Operator):
 
     armature: StringProperty(name="Armature", description="Name of the armature object to bind to")
     method: EnumProperty(name="Method", items=METHODS, default='LBS')
+    bind_space: EnumProperty(name="Bind Space", items=BIND_SPACES, default='ARMATURE',
+                             description="Where the bones act: as Blender's Armature modifier, or in world space "
+                                         "from this bind (Maya skinCluster)")
     blend_vertex_group: StringProperty(name="Blend Group",
                                        description="BLEND: vertex group mixing LBS (0) and DQS (1)")
     ignore_unmatched_groups: BoolProperty(
@@ -42,6 +45,7 @@ class MARIONETTE_OT_skin_add(bpy.types.Operator):
         layout = self.layout
         layout.prop_search(self, "armature", context.scene, "objects")
         layout.prop(self, "method")
+        layout.prop(self, "bind_space")
         if self.method == 'BLEND':
             layout.prop_search(self, "blend_vertex_group", context.active_object, "vertex_groups")
         layout.prop(self, "ignore_unmatched_groups")
@@ -79,6 +83,7 @@ class MARIONETTE_OT_skin_add(bpy.types.Operator):
             return {'CANCELLED'}
         deformer = stack_ops.add_deformer(obj, 'SKIN', "Skin", arm)
         deformer.skin.method = self.method
+        deformer.skin.bind_space = self.bind_space
         deformer.skin.blend_vertex_group = self.blend_vertex_group
         binding.bind(obj, deformer.skin, arm)
         handlers.request(obj)
@@ -88,7 +93,8 @@ class MARIONETTE_OT_skin_add(bpy.types.Operator):
 
 
 class MARIONETTE_OT_skin_rebind(bpy.types.Operator):
-    """Take the bind again from the armature's current rest pose and bones"""
+    """Take the bind again: the armature's deform bones, and for World bind space their rest and the
+    objects' placement now"""
     bl_idname = "marionette.skin_rebind"
     bl_label = "Rebind Skin"
     bl_options = {'REGISTER', 'UNDO'}

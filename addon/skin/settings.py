@@ -1,5 +1,5 @@
-"""Skin settings carried by each deformer (deformer.skin): method, the bind
-taken by skin_add, and joint-angle driven corrective shapes."""
+"""Skin settings carried by each deformer (deformer.skin): method, bind space,
+the bind taken by skin_add, and joint-angle driven corrective shapes."""
 import bpy
 from bpy.props import CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, StringProperty
 
@@ -10,6 +10,14 @@ METHODS = [('LBS', "Linear Blend", "Linear blend skinning: sum of w_i M_i v (Ble
            ('DQS', "Dual Quaternion", "Dual quaternion skinning: no candy-wrapper collapse under twist "
                                       "(Preserve Volume); scale blended linearly"),
            ('BLEND', "Blend", "Per-vertex mix of LBS (0) and DQS (1) by a vertex group")]
+
+BIND_SPACES = [
+    ('ARMATURE', "Armature (Blender)",
+     "The bones act in the armature object's space, as Blender's Armature modifier does: moving the armature "
+     "object leaves a mesh that is not parented to it where it is"),
+    ('WORLD', "World (Maya skinCluster)",
+     "The bones act in world space from the objects' placement at bind, as a Maya skinCluster: moving the "
+     "armature object carries the mesh with it")]
 
 CHANNELS = [('ROT_X', "X Rotation", "Euler X angle of the bone's pose rotation, in its rest frame"),
             ('ROT_Y', "Y Rotation", "Euler Y angle (twist about the bone) of the bone's pose rotation"),
@@ -35,6 +43,10 @@ class MarionetteSkinCorrective(bpy.types.PropertyGroup):
 
 class MarionetteSkinSettings(bpy.types.PropertyGroup):
     method: EnumProperty(name="Method", items=METHODS, default='LBS', update=tag)
+    # A file saved before bind_space existed reads the default: Blender's convention (README, Skinning).
+    bind_space: EnumProperty(name="Bind Space", items=BIND_SPACES, default='ARMATURE', update=tag,
+                             description="Where the bones act: Blender's Armature modifier convention, "
+                                         "or world space from the bind (Maya)")
     blend_vertex_group: StringProperty(name="Blend Group", update=tag,
                                        description="BLEND: this group's weight mixes LBS (0) and DQS (1)")
     bones: CollectionProperty(type=MarionetteSkinBone)
