@@ -176,3 +176,30 @@ def test_an_appended_object_keeps_its_stack(two_ffds, tmp_path):
     assert np.abs(evaluated_positions(appended) - chained(appended, lats)).max() < TOL
     assert local.marionette.deformers[0].uid == local_uid
     assert np.abs(evaluated_positions(local) - chained(local, (local_lat,))).max() < TOL
+
+
+def test_a_linked_object_of_a_local_name_keeps_its_own_state(two_ffds, tmp_path):
+    obj, first, second = two_ffds
+    path = str(tmp_path / "library.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+    local = bpy.context.active_object
+    local.name = "Sphere"
+    for v in local.data.vertices:  # the same vertex count, another rest shape
+        v.co = v.co * 0.8 + Vector((0.0, 0.0, 0.1))
+    assert bpy.ops.marionette.ffd_add(resolution=(3, 3, 3)) == {'FINISHED'}
+    local_lat = local.marionette.deformers[0].control
+    bend(local_lat, dx=-0.5)
+    with bpy.data.libraries.load(path, link=True) as (source, target):
+        target.objects = ["Sphere"]
+    linked = target.objects[0]
+    bpy.context.scene.collection.objects.link(linked)
+    for d in linked.marionette.deformers:
+        bpy.context.scene.collection.objects.link(d.control)
+    assert linked.name == local.name and linked.name_full != local.name_full
+    for step in (0.2, -0.3):  # the local stack evaluates again; the linked one keeps its lattices
+        bend(local_lat, dx=step)
+        assert np.abs(evaluated_positions(local) - chained(local, (local_lat,))).max() < TOL
+        lats = [d.control for d in linked.marionette.deformers]
+        assert np.abs(evaluated_positions(linked) - chained(linked, lats)).max() < TOL
