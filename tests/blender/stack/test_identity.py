@@ -145,6 +145,8 @@ def test_a_duplicated_object_evaluates_its_own_stack(two_ffds, how):
     bend(first, dx=0.1)
     assert np.abs(evaluated_positions(twin) - want_twin()).max() < TOL
     assert np.abs(evaluated_positions(obj) - chained(obj, (first, second))).max() < TOL
+    from marionette.stack import cache
+    assert set(cache._objects) == {"Away", original}  # the old names' entries were dropped, not kept
 
 
 def test_an_appended_object_keeps_its_stack(two_ffds, tmp_path):
