@@ -17,18 +17,20 @@ it keeps live (registry.py) and says, for each of them:
     writes(obj)   the objects it changes (its armature, its mesh)
     run(obj, p)   bring obj up to date in pass p; True when it wrote something
 
-and phase: PRODUCERS (poses) run before CONSUMERS (stacks) unless reads say
-otherwise. One pass walks depsgraph.updates once (registry.updated), lets every
-Registry learn from it, orders the members so that each writer runs before its
-readers, and runs them. A member that reads an object written earlier in the
-pass (IK wrote the armature a Skin reads) would see Blender's evaluation from
-before that write, so the dispatcher first lets Blender evaluate what was
-written (depsgraph.update(), once before the first such reader: in a frame with
-IK and skins, once). That moves the rigs' re-evaluation Blender would do after
-the handlers into the pass; its follow-up evaluation then has only the readers'
+and phase: PRODUCERS (poses) run before CONSUMERS (stacks). One pass walks
+depsgraph.updates once (registry.updated), lets every Registry learn from it,
+orders the members of each phase so that each writer runs before its readers (a
+rig aiming at a bone of another rig, a cage that is another stack's mesh), and
+runs them (a rig reading a stack's mesh reads it as Blender last evaluated it).
+A member that reads an object written earlier in the pass (IK wrote the
+armature a Skin reads) would see Blender's evaluation from before that write,
+so the dispatcher first lets Blender evaluate what was written
+(depsgraph.update(), once before the first such reader: in a frame with IK and
+skins, once). That moves the rigs' re-evaluation Blender would do after the
+handlers into the pass; its follow-up evaluation then has only the readers'
 results left. So the stack evaluates once per change, with the pose of the
 current frame, in the viewport and in `blender -b -a` (the render's depsgraph).
-A cycle (two rigs aiming at each other) runs in priority order: one of its
+A cycle (two rigs aiming at each other) runs in registration order: one of its
 members reads the other's previous result.
 
 No part knows another: a new rig or kind only declares what it reads and writes.
@@ -146,17 +148,29 @@ def _reads(part, obj):
 
 
 def _order(work):
-    """[(part, obj, reads or None)]: work with every writer before the members reading what
-    it writes, else in priority order (phase, then registration). reads is computed here
-    when there is anything to order, else left to _run (which needs it only after a write)."""
-    if len(work) < 2:
-        return [(part, obj, None) for part, obj in work]
+    """[(part, obj, reads or None)]: work in phase order, and within a phase with every writer
+    before the members that read what it writes (else in registration order). Reads are
+    computed here only for a phase of several members, else left to _run (which needs them
+    only after a write): a scene with one rig and one stack pays nothing for the order."""
+    out, i = [], 0
+    while i < len(work):
+        j = i
+        while j < len(work) and work[j][0].phase == work[i][0].phase:
+            j += 1
+        out.extend(_sorted(work[i:j]) if j - i > 1 else [(part, obj, None) for part, obj in work[i:j]])
+        i = j
+    return out
+
+
+def _sorted(work):
     reads = [_reads(part, obj) for part, obj in work]
     writers = {}
     for i, (part, obj) in enumerate(work):
         for o in part.writes(obj):
             writers.setdefault(o, []).append(i)
     needs = [sorted({j for o in r for j in writers.get(o, ()) if j != i}) for i, r in enumerate(reads)]
+    if not any(needs):
+        return [(part, obj, r) for (part, obj), r in zip(work, reads)]
     order, state = [], [0] * len(work)  # state: 0 new, 1 on the path (a cycle), 2 placed
 
     def place(i):
@@ -167,11 +181,8 @@ def _order(work):
             place(j)
         state[i] = 2
         order.append(i)
-    if any(needs):
-        for i in range(len(work)):
-            place(i)
-    else:
-        order = range(len(work))
+    for i in range(len(work)):
+        place(i)
     return [(work[i][0], work[i][1], reads[i]) for i in order]
 
 

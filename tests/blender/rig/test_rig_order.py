@@ -207,6 +207,33 @@ def test_a_rig_aiming_at_another_rig_solves_after_it(open_fixture):
     assert checked >= 4
 
 
+def test_a_cage_that_is_another_stacks_mesh_follows_it_in_the_same_update(open_fixture):
+    """A cage deformer whose cage mesh has its own stack (an FFD) runs after that stack, in one
+    update: its result equals a fresh evaluation once everything has settled."""
+    from marionette.stack import evaluation_context
+    open_fixture("cage")
+    cage, sheet = bpy.data.objects["cage_cc"], bpy.data.objects["test_cage_sheet"]
+    make_active(sheet)
+    cage.select_set(True)
+    assert bpy.ops.marionette.cage_add(cage=cage.name) == {'FINISHED'}
+    make_active(cage)
+    assert bpy.ops.marionette.ffd_add(resolution=(3, 3, 3)) == {'FINISHED'}
+    lat = cage.marionette.deformers[0].control
+    for amount in (0.3, -0.2, 0.45):
+        for p in lat.data.points:
+            p.co_deform = Vector(p.co) + Vector((amount * p.co.z, 0.5 * amount * p.co.x, 0))
+        lat.data.update_tag()
+        before = evaluate.stats["evaluations"]
+        bpy.context.view_layer.update()
+        assert evaluate.stats["evaluations"] - before == 2  # the cage's stack, then the sheet's
+        got = evaluated_positions(sheet)
+        with evaluation_context.using(None):
+            assert evaluate.evaluate(sheet, force=True)
+        bpy.context.view_layer.update()
+        assert np.abs(got - evaluated_positions(sheet)).max() < 1e-6, "the sheet read the cage before its FFD"
+        assert np.abs(got - rest_positions(sheet)).max() > 1e-2
+
+
 def test_one_walk_of_the_updates_per_update(open_fixture, monkeypatch):
     """The rigs and the stacks share one pass: depsgraph.updates is walked once per update."""
     from marionette import registry
