@@ -7,7 +7,9 @@ Both sides are in one file, each in its own collection; while one side plays the
 other is excluded from the view layer, and while Blender's side plays
 Marionette's handlers are off. The sides take turns, round after round, and a
 round plays all 100 frames (ms a frame = the round's mean; the median and range
-over rounds are recorded). A frame is frame_set(f) and reading the evaluated mesh.
+over rounds are recorded, and ratio_of_rounds, the median of each round's ratio to
+the Blender round after it). A frame is frame_set(f) and reading the evaluated mesh.
+*_cpu_ms: the process's CPU time a frame, the steadier figure on a shared machine.
 
 Where the time goes, from separate passes that are not the timed rounds:
   handlers_ms   each of Marionette's bpy.app.handlers functions, ms a frame
@@ -85,21 +87,21 @@ def _enter(sides, name, scene):
 
 
 def rounds(sides, count):
-    """{side: [ms a frame of each round]}, the sides in turn."""
+    """({side: [ms a frame of each round]}, {side: [CPU ms a frame]}), the sides in turn.
+    CPU time (every thread of the process) is less at the mercy of other jobs on the
+    machine than wall time, though it counts both threads of a parallel kernel."""
     scene = bpy.context.scene
     frames = range(1, character.FRAMES + 1)
-    out = {"marionette": [], "blender": []}
+    wall, cpu = {"marionette": [], "blender": []}, {"marionette": [], "blender": []}
     for _ in range(count):
         for name in ("marionette", "blender"):
-            if name == "blender":
-                with marionette_handlers_off():
-                    _enter(sides, name, scene)
-                    times = play(scene, sides[name][1], frames)
-            else:
+            with marionette_handlers_off() if name == "blender" else nullcontext():
                 _enter(sides, name, scene)
+                c0 = time.process_time()
                 times = play(scene, sides[name][1], frames)
-            out[name].append(statistics.fmean(times))
-    return out
+                cpu[name].append((time.process_time() - c0) * 1e3 / len(frames))
+            wall[name].append(statistics.fmean(times))
+    return wall, cpu
 
 
 def handler_times(sides):
@@ -232,14 +234,17 @@ def skin_error(sides, frames=(1, 37, 73)):
 def run(ctx):
     sides = character.build()
     n = len(sides["marionette"][1].data.vertices)
-    count = 2 if ctx.quick else 5
-    t = rounds(sides, count)
+    count = 2 if ctx.quick else 7
+    t, cpu = rounds(sides, count)
     ours, theirs = statistics.median(t["marionette"]), statistics.median(t["blender"])
     extra = dict(fps_ours=round(1e3 / ours, 1), fps_blender=round(1e3 / theirs, 1),
                  ours_range=[round(min(t["marionette"]), 2), round(max(t["marionette"]), 2)],
                  blender_range=[round(min(t["blender"]), 2), round(max(t["blender"]), 2)],
                  ratio_range=[round(min(o / b for o, b in zip(t["marionette"], t["blender"])), 3),
-                              round(max(o / b for o, b in zip(t["marionette"], t["blender"])), 3)])
+                              round(max(o / b for o, b in zip(t["marionette"], t["blender"])), 3)],
+                 ratio_of_rounds=round(statistics.median(o / b for o, b in zip(t["marionette"], t["blender"])), 3),
+                 ours_cpu_ms=round(statistics.median(cpu["marionette"]), 2),
+                 blender_cpu_ms=round(statistics.median(cpu["blender"]), 2))
     if not ctx.quick:
         handlers, profiled_ms = handler_times(sides)
         extra.update(handlers_ms=handlers, handlers_round_ms=round(profiled_ms, 2),
