@@ -17,7 +17,8 @@ Where the time goes, from separate passes that are not the timed rounds:
   ours_handlers_off_ms  our side played with our handlers off: Blender's one pass
                 over our rig, for the C-side share
   evaluations   what Blender evaluated a frame (--debug-depsgraph-eval lines:
-                mesh geometry, armature pose, modifiers), counted per object
+                mesh geometry, armature pose, modifiers), counted per object;
+                body_evaluations_* and pose_evaluations_* pick out the two that matter
   skin_error    our mesh against Blender's shape keys + Armature modifier on our
                 rig's pose, after one frame_set (0 up to rounding when the skin
                 shows the pose of its frame)
@@ -253,6 +254,11 @@ def run(ctx):
     if not ctx.quick:
         counted = evaluations()  # (a new scene: last)
         extra.update(evaluations_ours=counted["marionette"], evaluations_blender=counted["blender"])
+        for side, label in (("marionette", "ours"), ("blender", "blender")):
+            c = counted[side]
+            # The body's modifier stack (the whole 100k mesh) and the armature's pose, a frame.
+            extra["body_evaluations_" + label] = c.get("BKE_object_handle_data_update on OB%s body" % side, 0)
+            extra["pose_evaluations_" + label] = c.get("BKE_pose_eval_init on OB%s rig" % side, 0)
     ctx.record("playback character rig, ms a frame", n, ours,
                "blender shape keys + armature modifier + ik constraints", theirs, **extra)
     for key in ("handlers_ms", "python_ms", "evaluations_ours", "evaluations_blender"):
