@@ -70,14 +70,14 @@ class Part:
 
 
 class Pass:
-    """What one pass knows: the updated objects' names (None: unknown, check everything),
+    """What one pass knows: the updated objects' name_full (None: unknown, check everything),
     the meshes whose geometry changed (empty on a frame change: it animates, never edits
     a mesh's own data), and what to evaluate even if unchanged (force: True, or one Part)."""
     __slots__ = ("names", "meshes", "force")
 
     def __init__(self, objects, meshes, force):
-        self.names = None if objects is None else {o.name for o in objects}
-        self.meshes = {m.name for m in meshes}
+        self.names = None if objects is None else {o.name_full for o in objects}
+        self.meshes = {m.name_full for m in meshes}
         self.force = force
 
     def forces(self, part):

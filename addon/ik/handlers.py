@@ -13,7 +13,8 @@ import bpy
 from .. import dispatch, registry
 from . import solve
 
-rigs = registry.Registry(lambda o: o.type == 'ARMATURE' and len(o.marionette_ik.chains) > 0)  # armatures with chains
+# armatures with chains; a deleted one's solves are dropped when the registry finds it gone
+rigs = registry.Registry(lambda o: o.type == 'ARMATURE' and len(o.marionette_ik.chains) > 0, solve.forget_name)
 
 
 class Rigs(dispatch.Part):
@@ -30,7 +31,7 @@ class Rigs(dispatch.Part):
 
     def run(self, obj, p):
         # Armatures not in the depsgraph's updates skip re-reading their bones.
-        return solve.update(obj, p.forces(self), pose_unchanged=p.names is not None and obj.name not in p.names)
+        return solve.update(obj, p.forces(self), pose_unchanged=p.names is not None and obj.name_full not in p.names)
 
     def load(self):
         solve.forget()

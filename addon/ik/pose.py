@@ -96,7 +96,7 @@ def write(obj, indices, angles, quaternions, known=None):
     (N, 3) ('YZX' Euler) = quaternions (N, 4). known: a Stored of these bones that the pose
     still holds (nothing changed the armature since), so it need not be read again.
     Returns (Stored of what the bones now hold, whether anything was written)."""
-    if known is not None and known.version != _versions.get(obj.name):
+    if known is not None and known.version != _versions.get(obj.name_full):
         known = None  # another chain of obj (or a bake) wrote since: its other bones are stale
     if known is None:
         lay = layout(obj, indices)
@@ -118,15 +118,27 @@ def write(obj, indices, angles, quaternions, known=None):
     changed = False
     for f in lay.fields:
         if old[f].tobytes() != new[f].tobytes():
-            obj.pose.bones.foreach_set(FIELDS[f][0], new[f].ravel())
+            if obj.library is None:
+                obj.pose.bones.foreach_set(FIELDS[f][0], new[f].ravel())
+            else:
+                _set_linked(obj, FIELDS[f][0], old[f], new[f])
             changed = True
     if changed:
         obj.update_tag(refresh={'DATA'})
-        _versions[obj.name] = _versions.get(obj.name, 0) + 1
-    return Stored(lay, new, _versions.get(obj.name)), changed
+        _versions[obj.name_full] = _versions.get(obj.name_full, 0) + 1
+    return Stored(lay, new, _versions.get(obj.name_full)), changed
 
 
-_versions = {}  # armature name -> count of write()s that changed its pose
+_versions = {}  # armature name_full -> count of write()s that changed its pose
+
+
+def _set_linked(obj, name, old, new):
+    """Write the changed rows of a linked armature's pose (from a library): foreach_set does
+    nothing on linked data, bone by bone it takes. (Linked data is never saved into the
+    user's file: the pose is the live solve's, as Blender's own constraints would give.)"""
+    bones = obj.pose.bones
+    for i in np.flatnonzero((old != new).any(axis=1)):
+        setattr(bones[int(i)], name, new[i].tolist())
 
 
 class Stored:
@@ -147,5 +159,5 @@ def current(obj, indices, stored):
     now = read(obj, lay.fields)
     b = lay.bones
     if all(np.array_equal(now[f][b], stored.arrays[f][b]) for f in lay.fields):
-        return Stored(lay, now, _versions.get(obj.name))
+        return Stored(lay, now, _versions.get(obj.name_full))
     return None

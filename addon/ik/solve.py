@@ -45,7 +45,9 @@ class _State:
         self.prepared = None
 
 
-_states = {}  # (armature name, chain index) -> _State
+# (armature name_full, chain index) -> _State: by name_full, as a linked rig may share a
+# local rig's name (and an object reference can dangle after undo or reload)
+_states = {}
 
 
 def forget(obj=None):
@@ -53,14 +55,20 @@ def forget(obj=None):
     if obj is None:
         _states.clear()
     else:
-        for key in [k for k in _states if k[0] == obj.name]:
-            del _states[key]
+        forget_name(obj.name_full)
+
+
+def forget_name(name_full):
+    """Drop the solves of the armature once called name_full (deleted, renamed or emptied)."""
+    for key in [k for k in _states if k[0] == name_full]:
+        del _states[key]
 
 
 def forget_rest(obj):
     """obj's bones may have changed (Edit Mode): re-read them on the next update."""
+    name = obj.name_full
     for key, state in _states.items():
-        if key[0] == obj.name:
+        if key[0] == name:
             state.rest_key = None
 
 
@@ -134,7 +142,7 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     of chains solved before this one (see rig.root_frame); this one's are added."""
     posed = _Posed() if posed is None else posed
     chain = obj.marionette_ik.chains[index]
-    key = (obj.name, index)
+    key = (obj.name_full, index)
     if not chain.enabled:
         _states.pop(key, None)
         return None
@@ -220,7 +228,7 @@ def _solve(state, chain, root, signature):
 
 def state(obj, index):
     """The last solve of chain `index` of obj (None when it is disabled or has a problem)."""
-    return _states.get((obj.name, index))
+    return _states.get((obj.name_full, index))
 
 
 def trajectory(obj, index, samples, max_step=0.05):
@@ -230,7 +238,7 @@ def trajectory(obj, index, samples, max_step=0.05):
     Frames are brought into the first frame's root frame (the chain's pose relative to its
     root is what the angles say). Returns (K, N, 3) angles and (K,) errors."""
     chain = obj.marionette_ik.chains[index]
-    st = _states[(obj.name, index)]
+    st = _states[(obj.name_full, index)]
     first = Matrix(samples[0][0])
     targets, poles = [], []
     for root, target, pole in samples:
@@ -249,7 +257,7 @@ def trajectory(obj, index, samples, max_step=0.05):
 def write_angles(obj, index, angles):
     """Pose chain `index` of obj at (N, 3) joint angles (a baked trajectory frame)."""
     quaternions = native.joint_quaternions(np.asarray(angles, dtype=np.float64))
-    pose.write(obj, _states[(obj.name, index)].indices, angles, quaternions)
+    pose.write(obj, _states[(obj.name_full, index)].indices, angles, quaternions)
 
 
 class _Posed:

@@ -11,7 +11,8 @@ appended object never read each other's state.
 An entry also holds its object's address: an object renamed away (its entry
 is dropped when it is next seen under its new name) and another one renamed
 to the freed name never share an entry. forget() drops it all: undo, reload,
-Edit Mode exits and stack edits call it, as before.
+Edit Mode exits and stack edits call it, as before; forget_name() drops the
+entry of an object the stacks' registry found deleted.
 """
 from . import inputs
 
@@ -82,3 +83,11 @@ def forget(obj=None, deformer=None):
         return
     del _objects[obj.name_full]
     _names.pop(entry.owner, None)
+
+
+def forget_name(name_full):
+    """Drop the cache under name_full: its object was deleted, renamed or emptied
+    (registry.Registry.dropped), so nothing would reach it until undo or reload."""
+    entry = _objects.pop(name_full, None)
+    if entry is not None and _names.get(entry.owner) == name_full:
+        del _names[entry.owner]

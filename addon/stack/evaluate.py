@@ -8,16 +8,18 @@ import random
 
 import numpy as np
 
+from .. import registry
 from . import cache, kinds, output
 from .evaluation_context import EvaluationContext
 from .inputs import ShapeKeyError
 
 stats = {"evaluations": 0}
-# Names of the objects whose every live deformer's kind can evaluate before
-# Blender (kind.prepare), as of their last evaluation: the pre handlers look
-# at these alone. A stale entry costs nothing but a fallback to evaluating
-# after Blender (which always checks), so a stack edit is seen at its next evaluation.
-preparable = set()
+# {name_full: registry.key(obj)} of the objects whose every live deformer's kind
+# can evaluate before Blender (kind.prepare), as of their last evaluation: the
+# pre handlers look at these alone. A stale entry costs nothing but a fallback to
+# evaluating after Blender (which always checks), so a stack edit is seen at its
+# next evaluation.
+preparable = {}
 
 
 def context(obj):
@@ -40,8 +42,14 @@ def forget(obj=None, deformer=None):
     if obj is None:
         preparable.clear()
     elif deformer is None:
-        preparable.discard(obj.name)
+        preparable.pop(obj.name_full, None)
     cache.forget(obj, deformer)
+
+
+def forget_name(name_full):
+    """Drop what is kept for the object once called name_full (deleted, renamed or emptied)."""
+    preparable.pop(name_full, None)
+    cache.forget_name(name_full)
 
 
 def new_uid(stack, taken=None):
@@ -154,7 +162,10 @@ def run(obj, positions, deformers, ctx=None, reuse=False):
         current = out
         applied += 1
     if reuse:  # the object's own stack (evaluate), not a part of it
-        (preparable.add if all_prepare else preparable.discard)(obj.name)
+        if all_prepare:
+            preparable[obj.name_full] = registry.key(obj)
+        else:
+            preparable.pop(obj.name_full, None)
     return current, applied
 
 

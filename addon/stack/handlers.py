@@ -25,7 +25,7 @@ from .. import app_handlers, dispatch, registry
 from . import evaluate, evaluation_context, kinds
 
 _busy = False
-_modes = {}  # object name -> mode at the last update, to see Edit Mode exits
+_modes = {}  # object name_full -> mode at the last update, to see Edit Mode exits
 _rendering = [False]
 _keys_moved = set()  # objects whose shape-key values the pre handler saw change (see Stacks.run)
 stats = {"prepared": 0}
@@ -33,7 +33,13 @@ stats = {"prepared": 0}
 _STACK_PATHS = ("marionette", "show_only_shape_key", "active_shape_key_index")
 
 
-stacks = registry.Registry(evaluate.has_stack)  # the objects with a deformer stack
+def _dropped(name_full):
+    """The stacks' registry found the object of name_full gone: drop its caches now."""
+    _modes.pop(name_full, None)
+    evaluate.forget_name(name_full)
+
+
+stacks = registry.Registry(evaluate.has_stack, _dropped)  # the objects with a deformer stack
 
 
 class Stacks(dispatch.Part):
@@ -50,13 +56,14 @@ class Stacks(dispatch.Part):
         return out
 
     def run(self, obj, p):
-        mode, last = obj.mode, _modes.get(obj.name)
-        _modes[obj.name] = mode
+        name = obj.name_full
+        mode, last = obj.mode, _modes.get(name)
+        _modes[name] = mode
         if mode == 'EDIT':
             return False
         if last == 'EDIT':
             evaluate.forget(obj)  # the rest, shape keys or topology may all have changed
-        elif obj.data.name in p.meshes and obj.name not in _keys_moved:
+        elif obj.data.name_full in p.meshes and name not in _keys_moved:
             # (mesh_changed tells a slider from an edit by the key values having
             # changed since the last evaluation, which for a stack evaluated
             # before Blender was the pre handler's)
@@ -93,12 +100,12 @@ def _prepare(scene, graph, time):
     _keys_moved.clear()
     try:
         with evaluation_context.using(graph):
-            for name in tuple(evaluate.preparable):
-                obj = scene.objects.get(name)
-                if not evaluate.has_stack(obj):
+            for name, key in tuple(evaluate.preparable.items()):
+                obj = bpy.data.objects.get(key)
+                if not evaluate.has_stack(obj) or not registry.in_scene(obj, scene):
                     continue
                 # Mode changes and first sightings are the post handler's (it forgets caches).
-                if obj.mode == 'EDIT' or _modes.get(obj.name) != obj.mode or obj.marionette.baked:
+                if obj.mode == 'EDIT' or _modes.get(name) != obj.mode or obj.marionette.baked:
                     continue
                 active = [d for d in obj.marionette.deformers if evaluate.live(d)]
                 # (preparable is as of the last evaluation: the stack may have changed since)
@@ -110,7 +117,7 @@ def _prepare(scene, graph, time):
                 if all(kinds.get(d.kind).prepare(obj, d, graph, time) for d in active):
                     stats["prepared"] += 1
                     if inputs.key_signature(obj) != keys_before:
-                        _keys_moved.add(obj.name)
+                        _keys_moved.add(name)
                     evaluate.evaluate(obj)
     finally:
         _busy = False
@@ -138,7 +145,7 @@ def request(obj):
         return
     stacks.note(obj)
     scene = bpy.context.scene
-    if scene is not None and obj.name in scene.objects:
+    if scene is not None and registry.in_scene(obj, scene):
         dispatch.update(scene, None)
 
 

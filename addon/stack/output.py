@@ -174,10 +174,22 @@ def write(obj, result, input):
     mesh = holder(obj, mod=mod).data
     if kind == OFFSETS:
         result = np.subtract(result, input)
-    mesh.vertices.foreach_set("co", result.reshape(-1))
+    if mesh.library is None:
+        mesh.vertices.foreach_set("co", result.reshape(-1))
+    else:
+        _write_linked(mesh, result)
     if not (mod.show_viewport and mod.show_render):
         mod.show_viewport = mod.show_render = True
     mesh.update_tag()
+
+
+def _write_linked(mesh, result):
+    """Write a linked object's holder (from its library). foreach_set does nothing on
+    linked data, while item by item it takes (~1 us a vertex, 10 ms at 10k): slower,
+    but the linked object shows its own live result, not the one its library saved.
+    (Linked data is never saved into the user's file, and the holder is derived.)"""
+    for v, co in zip(mesh.vertices, result.tolist()):
+        v.co = co
 
 
 def mute(obj):

@@ -180,8 +180,30 @@ def test_an_appended_object_keeps_its_stack(two_ffds, tmp_path):
     assert np.abs(evaluated_positions(local) - chained(local, (local_lat,))).max() < TOL
 
 
-def test_a_linked_object_of_a_local_name_keeps_its_own_state(two_ffds, tmp_path):
+def test_a_deleted_object_leaves_no_cache_entry(two_ffds):
+    """Its entries go when the registry next finds it gone (any update), not at the next
+    undo or reload: a new object could otherwise meet them under the same name."""
     obj, first, second = two_ffds
+    from marionette.stack import cache, evaluate, handlers
+    name = obj.name_full
+    assert cache.peek(obj) is not None and name in handlers._modes
+    bpy.data.objects.remove(obj)
+    first.location.x += 0.1  # any update
+    bpy.context.view_layer.update()
+    assert name not in cache._objects and name not in handlers._modes and name not in evaluate.preparable
+    assert first.name_full not in cache._objects  # (lattices never had one)
+
+
+def test_a_linked_object_of_a_local_name_keeps_its_own_state(two_ffds, tmp_path):
+    """A linked object and a local one of the same name each evaluate live: the
+    linked one's lattice is animated in its library, so only a live evaluation
+    of the linked stack (never the result saved in the library) follows it."""
+    obj, first, second = two_ffds
+    first.location = (0.0, 0.0, 0.0)
+    first.keyframe_insert("location", frame=1)
+    first.location = (0.3, -0.2, 0.25)
+    first.keyframe_insert("location", frame=10)
+    bpy.context.scene.frame_set(1)
     path = str(tmp_path / "library.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -200,8 +222,16 @@ def test_a_linked_object_of_a_local_name_keeps_its_own_state(two_ffds, tmp_path)
     for d in linked.marionette.deformers:
         bpy.context.scene.collection.objects.link(d.control)
     assert linked.name == local.name and linked.name_full != local.name_full
-    for step in (0.2, -0.3):  # the local stack evaluates again; the linked one keeps its lattices
+    lats = [d.control for d in linked.marionette.deformers]
+    assert lats[0].animation_data is not None and lats[0].library is not None
+    saved = None
+    for frame, step in ((1, 0.2), (10, -0.3), (4, 0.1)):  # out of order; both stacks change each time
         bend(local_lat, dx=step)
+        bpy.context.scene.frame_set(frame)
         assert np.abs(evaluated_positions(local) - chained(local, (local_lat,))).max() < TOL
-        lats = [d.control for d in linked.marionette.deformers]
-        assert np.abs(evaluated_positions(linked) - chained(linked, lats)).max() < TOL
+        shown = evaluated_positions(linked)
+        assert np.abs(shown - chained(linked, lats)).max() < TOL
+        if saved is None:
+            saved = shown
+        else:  # the lattice moved: the saved result would not do
+            assert np.abs(shown - saved).max() > 1e-2
