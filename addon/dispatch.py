@@ -33,6 +33,13 @@ current frame, in the viewport and in `blender -b -a` (the render's depsgraph).
 A cycle (two rigs aiming at each other) runs in registration order: one of its
 members reads the other's previous result.
 
+Before a frame (frame_change_pre) each part may prepare(): write what it can
+tell the frame will need (IK solved from goals predicted by rig_predict.py), so
+that the frame's own evaluation includes it and the pass after finds it done;
+then the stacks' pre handler (stack/handlers.py) evaluates what can be, on the
+pose so written (settled(): no producer left the armature to after Blender).
+A part that can't tell leaves it to the pass after Blender, which always checks.
+
 No part knows another: a new rig or kind only declares what it reads and writes.
 """
 import bpy
@@ -61,6 +68,13 @@ class Part:
 
     def run(self, obj, p):
         return False
+
+    def prepare(self, scene, graph, time):
+        """Before Blender evaluates scene's frame at `time` in graph: write what can be known
+        now (IK from predicted goals), so that the frame's one evaluation includes it. The
+        pass after Blender still runs and checks. Returns the objects it will still write
+        after Blender (those it couldn't tell), which a consumer can't predict (settled)."""
+        return ()
 
     def end(self):
         """The pass is over (its results are in)."""
@@ -197,6 +211,35 @@ def on_frame_change(scene, depsgraph=None):
 
 
 @persistent
+def on_frame_change_pre(scene, _depsgraph=None):
+    """Every part's prepare, producers first. Registered before the stacks' own pre handler
+    (stack/handlers.py, which evaluates the stacks that can before Blender), so that a skin
+    evaluated there reads the chains written here."""
+    if _busy[0] or scene is None or not any(type(p).prepare is not Part.prepare for p in _parts):
+        return
+    graph = evaluation_context.scene_graph(scene)
+    if graph is None:
+        return
+    _busy[0] = True
+    _prepared.update(time=None, unsettled=set())
+    try:
+        time = evaluation_context.scene_time(scene)
+        unsettled = {o.name_full for part in _parts for o in part.prepare(scene, graph, time)}
+        _prepared.update(time=time, unsettled=unsettled)
+    finally:
+        _busy[0] = False
+
+
+_prepared = {"time": None, "unsettled": set()}  # the last pre pass: its time, what it left to after Blender
+
+
+def settled(obj, time):
+    """Whether the pre pass of the frame at `time` left nothing of obj for the pass after
+    Blender (no producer declined to prepare it): what obj will be is then predictable."""
+    return _prepared["time"] == time and obj.name_full not in _prepared["unsettled"]
+
+
+@persistent
 def on_load(*_args):
     for part in _parts:
         part.members.forget()
@@ -205,7 +248,8 @@ def on_load(*_args):
         update(scene, None, force=True)
 
 
-_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load)
+_handlers = app_handlers.live(on_depsgraph_update, on_frame_change, on_load) + (
+    (bpy.app.handlers.frame_change_pre, on_frame_change_pre),)
 
 
 def register():

@@ -7,11 +7,13 @@ that changed nothing cost no solve and no write: our own pose writes tag the
 armature and come back once, as a no-op. Blender evaluates again after the
 handlers when one tagged anything, so the written pose is what that frame (and a
 render) shows; a stack reading the armature runs after Blender evaluated it.
+Before a frame, prepare.py solves the chains whose goals it can predict, so that
+the frame's evaluation poses them once and the pass after has nothing to write.
 """
 import bpy
 
 from .. import dispatch, registry
-from . import solve
+from . import prepare, solve
 
 # armatures with chains; a deleted one's solves are dropped when the registry finds it gone
 rigs = registry.Registry(lambda o: o.type == 'ARMATURE' and len(o.marionette_ik.chains) > 0, solve.forget_name)
@@ -32,6 +34,11 @@ class Rigs(dispatch.Part):
     def run(self, obj, p):
         # Armatures not in the depsgraph's updates skip re-reading their bones.
         return solve.update(obj, p.forces(self), pose_unchanged=p.names is not None and obj.name_full not in p.names)
+
+    def prepare(self, scene, graph, time):
+        # (a render's frames come here too, but evaluate a depsgraph of their own: the
+        # pass after it solves from that one)
+        return [obj for obj in self.members.members(scene) if not prepare.solve_rig(obj, time)]
 
     def load(self):
         solve.forget()

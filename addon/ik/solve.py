@@ -54,6 +54,7 @@ def forget(obj=None):
     """Drop cached solves (for obj, or all): the next update solves again."""
     if obj is None:
         _states.clear()
+        _predicted.clear()
     else:
         forget_name(obj.name_full)
 
@@ -135,11 +136,13 @@ def _set_status(chain, error=None, iterations=None, problem=""):
         chain["iterations_used"] = int(iterations)
 
 
-def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
+def update_chain(obj, index, force=False, pose_unchanged=False, posed=None, goals=None):
     """Solve chain `index` of armature obj if anything changed; returns its _State or None.
     pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
     change, no write of ours), so its bones need not be read again. posed: the pose matrices
-    of chains solved before this one (see rig.root_frame); this one's are added."""
+    of chains solved before this one (see rig.root_frame); this one's are added.
+    goals: instead of _goals (Blender's evaluation), the goals predicted before Blender
+    evaluates a frame (ik/prepare.py); the signature solved is kept in _predicted."""
     posed = _Posed() if posed is None else posed
     chain = obj.marionette_ik.chains[index]
     key = (obj.name_full, index)
@@ -150,7 +153,12 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
         state = _chain_state(obj, chain, _states.get(key), pose_unchanged)
     except rig.ChainError as ex:
         return _fail(key, chain, str(ex))
-    root, signature = _goals(obj, chain, state, posed, pose_unchanged)
+    if goals is None:
+        root, signature = _goals(obj, chain, state, posed, pose_unchanged)
+        signature = _snap(key, signature)
+    else:
+        root, signature = goals(obj, chain, state, posed)
+        _predicted[key] = signature
     if state.signature == signature and not force:
         _keep(obj, state, pose_unchanged, posed)
         return state
@@ -166,6 +174,30 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None):
     _states[key] = state
     _set_status(chain, state.result.error, state.result.iterations)
     return state
+
+
+_predicted = {}  # key -> the signature last solved before Blender evaluated (prepare)
+PREDICTED_TOLERANCE = 1e-6  # relative: Blender's float32 compose against the float64 prediction
+
+
+def _snap(key, signature):
+    """The predicted signature when Blender evaluated the goals it predicted, up to float32
+    rounding (then the solve before Blender stands), else `signature`."""
+    p = _predicted.get(key)
+    if p is None or p == signature:
+        return signature
+    if p[0] == signature[0] and _near(p[1:], signature[1:]):
+        return p
+    del _predicted[key]
+    return signature
+
+
+def _near(a, b):
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return isinstance(a, tuple) and isinstance(b, tuple) and len(a) == len(b) and all(map(_near, a, b))
+    if a is None or b is None:
+        return a is b
+    return abs(a - b) <= PREDICTED_TOLERANCE * max(1.0, abs(a))
 
 
 def _fail(key, chain, problem):

@@ -63,16 +63,23 @@ def skinning(ctx, deformer, names):
     Blender blends in the armature's space."""
     settings = deformer.skin
     arm = ctx.evaluated(deformer.control)
-    mesh_world = ctx.evaluated(ctx.obj).matrix_world
+    field = "matrix" if settings.bind_space == 'WORLD' else "matrix_channel"
+    return from_pose(settings, _bone_matrices(arm.pose.bones, field, names), arm.matrix_world,
+                     ctx.evaluated(ctx.obj).matrix_world)
+
+
+def from_pose(settings, pose, arm_world, mesh_world):
+    """skinning's (M, frame) from #B by 4 by 4 float64 pose matrices (P_i for a WORLD bind,
+    else P_i L_i^-1) and the armature's and mesh's world matrices (mathutils Matrices):
+    from Blender's evaluation, or from a prediction of it (rig_predict.py)."""
     if settings.bind_space == 'WORLD':
-        pose = _bone_matrices(arm.pose.bones, "matrix", names)
-        to_mesh = matrix_rows(mesh_world.inverted_safe() @ arm.matrix_world)
+        to_mesh = matrix_rows(mesh_world.inverted_safe() @ arm_world)
         return native.skin_matrices(to_mesh @ pose, stored_inverses(settings)), None
-    channels = _bone_matrices(arm.pose.bones, "matrix_channel", names)
-    to_arm = matrix_rows(arm.matrix_world.inverted_safe() @ mesh_world)
+    channels = pose
+    to_arm = matrix_rows(arm_world.inverted_safe() @ mesh_world)
     if settings.method != 'LBS' and not _similarity(to_arm):
         return channels, to_arm
-    return matrix_rows(mesh_world.inverted_safe() @ arm.matrix_world) @ channels @ to_arm, None
+    return matrix_rows(mesh_world.inverted_safe() @ arm_world) @ channels @ to_arm, None
 
 
 def _similarity(m):

@@ -10,10 +10,14 @@ for the deformer and for normals().
 """
 import numpy as np
 
-from .. import native
+from mathutils import Matrix
+
+from .. import dispatch, native, rig_predict
+from ..stack import cache, handlers
 from ..stack.evaluation_context import EvaluationContext
 from ..stack.kinds import DeformerKind
 from . import binding, correctives
+from ..util import matrix_rows
 from .settings import MarionetteSkinBone, MarionetteSkinCorrective, MarionetteSkinSettings
 
 
@@ -48,11 +52,50 @@ class SkinKind(DeformerKind):
         return correctives.check(obj, deformer, s)
 
     def matrices(self, ctx, deformer):
-        """(bone names of the bind, M, frame) of binding.skinning, read once per evaluation."""
+        """(bone names of the bind, M, frame) of binding.skinning, read once per evaluation:
+        before Blender evaluates, those prepare() predicted; after, Blender's, or the
+        predicted ones again when Blender's are those up to float32 rounding (so the stack's
+        signature is unchanged and the evaluation before Blender stands)."""
         def read():
+            state = ctx.state(deformer)
+            pending = state.pop("pending", None)
+            if pending is not None and handlers.preparing():
+                state["prepared"] = pending
+                return pending
             names = self.settings(deformer).bones.keys()
-            return (names,) + binding.skinning(ctx, deformer, names)
+            found = (names,) + binding.skinning(ctx, deformer, names)
+            prepared = state.get("prepared")
+            if prepared is not None:
+                if _same_matrices(prepared, found):
+                    return prepared
+                del state["prepared"]
+            return found
         return ctx.memo(deformer, read)
+
+    def prepare(self, obj, deformer, graph, time):
+        """The skinning matrices of the frame at `time` from the predicted pose and objects
+        (rig_predict.py, after IK wrote its chains: dispatch's pre pass), for the evaluation
+        that follows (matrices()); False for an update at the same frame, correctives (their
+        angles are read from Blender's pose) or anything rig_predict declines."""
+        s = self.settings(deformer)
+        arm = deformer.control
+        if time is None or arm is None or len(s.correctives) or self.check(obj, deformer) is not None \
+                or not dispatch.settled(arm, time):  # (IK will pose it after Blender)
+            return False
+        names = s.bones.keys()
+        try:
+            memo = {}
+            pose = rig_predict.pose(arm, time, names, memo)
+            arm_world, mesh_world = rig_predict.world(arm, time, memo), rig_predict.world(obj, time, memo)
+        except rig_predict.Decline:
+            return False
+        P = np.array([pose[n] for n in names])
+        if s.bind_space != 'WORLD':  # P_i L_i^-1, Blender's matrix_channel
+            bones = arm.data.bones
+            P = P @ np.linalg.inv(np.array([matrix_rows(bones[n].matrix_local) for n in names]))
+        cache.deformer(obj, deformer)["pending"] = (names,) + binding.from_pose(
+            s, P, Matrix(arm_world.tolist()), Matrix(mesh_world.tolist()))
+        return True
 
     def reads(self, obj, deformer):
         return (deformer.control,) if deformer.control else ()  # its armature (posed by IK, perhaps)
@@ -101,6 +144,17 @@ class SkinKind(DeformerKind):
 
 
 KIND = SkinKind()
+PREDICTED_TOLERANCE = 1e-6  # relative: Blender's float32 pose against the float64 prediction
+
+
+def _same_matrices(a, b):
+    """Whether matrices() results a and b are the same bones and matrices up to rounding."""
+    if a[0] != b[0] or (a[2] is None) != (b[2] is None) or a[1].shape != b[1].shape:
+        return False
+    scale = max(1.0, float(np.abs(b[1]).max(initial=0.0)))
+    if np.abs(a[1] - b[1]).max(initial=0.0) > PREDICTED_TOLERANCE * scale:
+        return False
+    return a[2] is None or np.abs(a[2] - b[2]).max() <= PREDICTED_TOLERANCE * max(1.0, float(np.abs(b[2]).max()))
 _KERNELS = {'LBS': native.lbs, 'DQS': native.dqs, 'BLEND': native.skin_blend}
 
 

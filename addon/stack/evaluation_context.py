@@ -2,6 +2,7 @@
 depsgraph it reads animated data from, the mesh inputs, the stack's cache and
 a memo of this evaluation (EvaluationContext)."""
 import bpy
+import numpy as np
 
 from . import cache
 
@@ -19,6 +20,22 @@ def evaluated(id_data):
     A render evaluates its own depsgraph and never flushes back to the
     original data, so anything animated must be read from here."""
     return id_data.evaluated_get(depsgraph())
+
+
+def scene_time(scene):
+    """The time Blender evaluates scene's current frame at (BKE_scene_ctime_get), in float32 as it does."""
+    f32 = np.float32
+    r = scene.render
+    return float((f32(scene.frame_current) + f32(scene.frame_subframe)) * (f32(r.frame_map_new) / f32(r.frame_map_old)))
+
+
+def scene_graph(scene):
+    """The depsgraph scene is about to evaluate (the context's view layer); the
+    pre handlers aren't given it."""
+    context = bpy.context
+    if context.scene != scene or context.view_layer is None:
+        return None
+    return context.view_layer.depsgraph
 
 
 class using:

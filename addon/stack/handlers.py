@@ -18,7 +18,6 @@ wrong, evaluate again: the result never depends on the guess. Renders
 evaluate after Blender only (their depsgraph isn't reachable before).
 """
 import bpy
-import numpy as np
 from bpy.app.handlers import persistent
 
 from .. import app_handlers, dispatch, registry
@@ -123,20 +122,13 @@ def _prepare(scene, graph, time):
         _busy = False
 
 
-def _scene_time(scene):
-    """The time Blender evaluates scene's current frame at (BKE_scene_ctime_get), in float32 as it does."""
-    f32 = np.float32
-    r = scene.render
-    return float((f32(scene.frame_current) + f32(scene.frame_subframe)) * (f32(r.frame_map_new) / f32(r.frame_map_old)))
+_scene_time = evaluation_context.scene_time
+_scene_graph = evaluation_context.scene_graph
 
 
-def _scene_graph(scene):
-    """The depsgraph scene is about to evaluate (the context's view layer); the
-    pre handlers aren't given it."""
-    context = bpy.context
-    if context.scene != scene or context.view_layer is None:
-        return None
-    return context.view_layer.depsgraph
+def preparing():
+    """True while the pre handlers evaluate stacks before Blender (kinds' prepare()d inputs apply)."""
+    return _busy
 
 
 def request(obj):
