@@ -63,6 +63,8 @@ def forget_name(name_full):
     """Drop the solves of the armature once called name_full (deleted, renamed or emptied)."""
     for key in [k for k in _states if k[0] == name_full]:
         del _states[key]
+    for key in [k for k in _predicted if k[0] == name_full]:
+        del _predicted[key]
 
 
 def forget_rest(obj):

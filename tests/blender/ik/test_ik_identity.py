@@ -75,3 +75,4 @@ def test_a_deleted_rig_drops_its_solves(open_fixture, rng):
     bpy.data.objects[TARGET].location.x += 0.1  # any update: the registry finds the rig gone
     bpy.context.view_layer.update()
     assert not any(key[0] == RIG for key in solve._states)
+    assert not any(key[0] == RIG for key in solve._predicted)
