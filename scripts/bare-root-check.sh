@@ -71,7 +71,7 @@ cpu_now() { times >"$times_file"; cpu=$(awk 'NR == 2 {gsub(/[ms]/, " "); print $
 
 phase_pid=""
 phase() {
-  local name=$1 t0 c0 rc
+  local name=$1 t0 c0 rc wall used
   shift
   t0=$(date +%s)
   cpu_now; c0=$cpu
@@ -85,7 +85,9 @@ phase() {
   wait "$phase_pid" && rc=0 || rc=$?
   phase_pid=""
   cpu_now
-  phases+=("$(printf '%-18s %6d %8.0f' "$name" $(( $(date +%s) - t0 )) "$(awk -v a="$c0" -v b="$cpu" 'BEGIN {print b - a}')")")
+  wall=$(( $(date +%s) - t0 )); used=$(awk -v a="$c0" -v b="$cpu" 'BEGIN {printf "%.0f", b - a}')
+  phases+=("$(printf '%-18s %6d %8d' "$name" "$wall" "$used")")
+  say "$name: ${wall} s wall, ${used} s CPU"
   [ "$rc" -eq 0 ] || fail "$name (exit $rc)"
 }
 
