@@ -62,13 +62,13 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-# phase NAME CMD...: runs CMD in a subshell under set -e (so its first failing command stops it),
-# records its duration, and fails the check with NAME if it fails.
 # cpu: CPU seconds (user + system) of this shell's finished children so far (`times` must run in
 # this shell, not in a $(...) subshell).
 times_file=$(mktemp)
 cpu_now() { times >"$times_file"; cpu=$(awk 'NR == 2 {gsub(/[ms]/, " "); print $1 * 60 + $2 + $3 * 60 + $4}' "$times_file"); }
 
+# phase NAME CMD...: runs CMD in a subshell under set -e (so its first failing command stops it),
+# records its wall and CPU time, and fails the check with NAME if it fails.
 phase_pid=""
 phase() {
   local name=$1 t0 c0 rc wall used
