@@ -94,9 +94,9 @@ def family(net, surface, boundary_smooth='ALL', crease_edges=None, crease_values
     else:
         try:
             corner = crease_edges[:, 0] == crease_edges[:, 1]
-            fam = native.CatmullClarkCage(net.vertex_count, net.sizes.tolist(), net.loops.tolist(),
-                                          crease_edges[~corner].tolist(), crease_values[~corner].tolist(),
-                                          crease_edges[corner, 0].tolist(), crease_values[corner].tolist(),
+            fam = native.CatmullClarkCage(net.vertex_count, net.sizes, net.loops,
+                                          crease_edges[~corner], crease_values[~corner],
+                                          crease_edges[corner, 0], crease_values[corner],
                                           keep_corners=BOUNDARY_KEEP_CORNERS[boundary_smooth])
         except ValueError as ex:
             raise TopologyError(_problem_text(ex)) from None

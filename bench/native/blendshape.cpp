@@ -11,7 +11,7 @@
 
 namespace {
 
-using marionette::ShapeRows;
+using marionette::Rows3;
 using marionette::SparseDeltas;
 
 void BM_blendshape_mix(benchmark::State& state) {
@@ -20,7 +20,7 @@ void BM_blendshape_mix(benchmark::State& state) {
   const Eigen::Index n = 1 << 20;
   std::mt19937 gen(3);
   std::uniform_real_distribution<float> u(-1, 1);
-  ShapeRows<float> base(n, 3), target(n, 3), out(n, 3);
+  Rows3<float> base(n, 3), target(n, 3), out(n, 3);
   for (Eigen::Index i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) base(i, c) = u(gen);
   SparseDeltas<float> D(n);

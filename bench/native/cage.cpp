@@ -8,16 +8,18 @@
 #include <map>
 #include <memory>
 
-#include "marionette/osd/cage_deform.h"
-#include "marionette/osd/catmull_clark_family.h"
+#include "marionette/cage/cage_deform.h"
+#include "marionette/cage/osd/catmull_clark_family.h"
 
 namespace {
 
-using namespace marionette::osd;
+using namespace marionette::cage;
+using namespace marionette::cage::osd;
+using marionette::Rows3;
 
 struct Box {
   std::vector<int> sizes, verts;
-  Points points;
+  Rows3<double> points;
 };
 
 // Each face of the box [-1.15, 1.15]^2 x [-0.4, 0.4] split k + 1 times per side, welded.
@@ -56,9 +58,9 @@ Box box(int k) {
   return b;
 }
 
-Points relief_grid(Eigen::Index n) {
+Rows3<double> relief_grid(Eigen::Index n) {
   const int side = int(std::lround(std::sqrt(double(n))));
-  Points V(Eigen::Index(side) * side, 3);
+  Rows3<double> V(Eigen::Index(side) * side, 3);
   for (int i = 0; i < side; ++i)
     for (int j = 0; j < side; ++j) {
       const double x = -1 + 2.0 * i / (side - 1), y = -1 + 2.0 * j / (side - 1);
@@ -71,7 +73,7 @@ void BM_cage_bind(benchmark::State& state) {
   const Box b = box(12);
   const auto family = std::make_shared<CatmullClarkFamily>(int(b.points.rows()), b.sizes, b.verts);
   const CageSurface rest(family, b.points);
-  const Points mesh = relief_grid(state.range(0));
+  const Rows3<double> mesh = relief_grid(state.range(0));
   for (auto _ : state) {
     CageBinding out = cage_bind(rest, mesh);
     benchmark::DoNotOptimize(out.faces.data());
@@ -82,12 +84,12 @@ void BM_cage_bind(benchmark::State& state) {
 void BM_cage_deform(benchmark::State& state) {
   const Box b = box(12);
   const auto family = std::make_shared<CatmullClarkFamily>(int(b.points.rows()), b.sizes, b.verts);
-  const Points mesh = relief_grid(state.range(0));
+  const Rows3<double> mesh = relief_grid(state.range(0));
   const CageBinding binding = cage_bind(CageSurface(family, b.points), mesh);
   std::vector<SurfaceFamily::PatchRef> refs;
   cage_prepare(*family, binding, refs);
-  Points moved = b.points;
-  FloatPoints out(mesh.rows(), 3);
+  Rows3<double> moved = b.points;
+  Rows3<float> out(mesh.rows(), 3);
   int step = 0;
   for (auto _ : state) {
     moved(0, 2) = b.points(0, 2) + 0.01 * (++step % 7);

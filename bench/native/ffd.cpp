@@ -16,11 +16,11 @@ void BM_ffd(benchmark::State& state) {
   const Eigen::Index n = state.range(1);
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> unit(-0.5, 0.5);
-  marionette::FfdRows<T> V(n, 3), out(n, 3);
+  marionette::Rows3<T> V(n, 3), out(n, 3);
   for (Eigen::Index r = 0; r < n; ++r)
     for (int c = 0; c < 3; ++c) V(r, c) = static_cast<T>(unit(gen));
   const Eigen::Array3i points(res, res, res);
-  marionette::FfdRows<double> P(points.prod(), 3);
+  marionette::Rows3<double> P(points.prod(), 3);
   for (int k = 0, p = 0; k < res; ++k)
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i, ++p)

@@ -1,6 +1,7 @@
 // Bindings for blendshapes: marionette.native.SparseDeltas (float32) /
 // SparseDeltasF64, sparse_deltas, blendshape_mix, blendshape_mix_normals,
 // BlendshapeSolver / BlendshapeFit, pca / PcaBasis.
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -16,7 +17,7 @@ using marionette::BlendshapeFit;
 using marionette::BlendshapeSolver;
 using marionette::invalid_input;
 using marionette::PcaBasis;
-using marionette::ShapeRows;
+using marionette::Rows3;
 using marionette::SparseDeltas;
 
 namespace {
@@ -25,16 +26,11 @@ template <typename T>
 using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
 using Matrix = BlendshapeSolver::RowMatrix;
 
-// (V, 3) rows of dtype T, viewed in place when they already are T and C-contiguous.
+// (V, 3) rows of dtype T, viewed in place when they already are T and C-contiguous
+// (the kernels check them for NaN, in parallel).
 template <typename T>
 bind::Batch<T> shape_rows(const py::handle& obj, const char* name) {
-  auto b = bind::batch<T>(obj, {3}, name);
-  if (b.single) throw invalid_input(std::string(name) + ": expected shape (V, 3), got (3,)");
-  return b;
-}
-template <typename T>
-Eigen::Map<const ShapeRows<T>> rows3(const bind::Batch<T>& b) {
-  return {b.array.data(), b.size(), 3};
+  return bind::points<T>(obj, name);
 }
 
 // A 1-d vector (number sequence or array) of T.
@@ -53,18 +49,6 @@ bind::Batch<double> matrix_batch(const py::handle& obj, const char* name) {
   return b;
 }
 
-// The caller's out array (dtype T, (V, 3), C-contiguous, writeable) or a new one.
-template <typename T>
-py::array_t<T> out_rows(const py::handle& given, Eigen::Index n, const char* name) {
-  if (given.is_none()) return bind::output<T>(n, {3}, false);
-  if (!py::isinstance<py::array_t<T>>(given)) throw invalid_input(std::string(name) + ": expected a numpy array of the deltas' dtype");
-  auto a = py::reinterpret_borrow<py::array_t<T>>(given);
-  if (!(a.flags() & py::array::c_style) || !a.writeable() || a.ndim() != 2 || a.shape(0) != n || a.shape(1) != 3)
-    throw invalid_input(std::string(name) + ": expected a C-contiguous writeable (" + std::to_string(n) +
-                        ", 3) array, got " + bind::shape_string(a));
-  return a;
-}
-
 template <typename T>
 py::array view_of(const std::vector<T>& v, py::handle owner, std::vector<py::ssize_t> shape) {
   std::vector<py::ssize_t> strides(shape.size(), sizeof(T));
@@ -77,12 +61,12 @@ py::array view_of(const std::vector<T>& v, py::handle owner, std::vector<py::ssi
 // A mixing kernel (positions or normals) on Python arrays, GIL released.
 template <typename T, typename Kernel>
 py::array_t<T> mix(Kernel kernel, py::handle base, const SparseDeltas<T>& deltas, py::handle weights,
-                   py::handle out, const char* base_name) {
+                   py::handle out, const char* base_name, bool in_place) {
   const auto b = shape_rows<T>(base, base_name);
   const Vec<T> w = vector_of<T>(weights, "weights");
-  py::array_t<T> o = out_rows<T>(out, b.size(), "out");
-  const auto bm = rows3(b);
-  Eigen::Map<ShapeRows<T>> om(o.mutable_data(), b.size(), 3);
+  py::array_t<T> o = bind::out_array<T>(out, bind::shape_of(b), {{b.array, base_name, in_place}});
+  const auto bm = bind::rows3(b);
+  auto om = bind::rows3(o, b.size());
   {
     py::gil_scoped_release release;
     kernel(bm, deltas, w, om);
@@ -94,7 +78,7 @@ template <typename T>
 void add_target(SparseDeltas<T>& D, py::handle base, py::handle target, double threshold, py::handle weights) {
   const auto b = shape_rows<T>(base, "base"), t = shape_rows<T>(target, "target");
   const Vec<T> g = weights.is_none() ? Vec<T>() : vector_of<T>(weights, "weights");
-  const auto bm = rows3(b), tm = rows3(t);
+  const auto bm = bind::rows3(b), tm = bind::rows3(t);
   py::gil_scoped_release release;
   D.add(bm, tm, static_cast<T>(threshold), g);
 }
@@ -113,14 +97,14 @@ their deltas, in ascending vertex order (CSR). Build with sparse_deltas() or add
           "add_deltas",
           [](D& self, py::handle deltas, double threshold) {
             const auto d = shape_rows<T>(deltas, "deltas");
-            const auto dm = rows3(d);
+            const auto dm = bind::rows3(d);
             py::gil_scoped_release release;
             self.add_deltas(dm, static_cast<T>(threshold));
           },
           py::arg("deltas"), py::arg("threshold") = 0.0, "Append (V, 3) deltas directly.")
       .def("dense", [](const D& self, int i) {
             py::array_t<T> out = bind::output<T>(self.vertex_count(), {3}, false);
-            Eigen::Map<ShapeRows<T>>(out.mutable_data(), self.vertex_count(), 3) = self.dense(i);
+            Eigen::Map<Rows3<T>>(out.mutable_data(), self.vertex_count(), 3) = self.dense(i);
             return out;
           }, py::arg("i"), "Target i as dense (V, 3) deltas.")
       .def_property_readonly("vertex_count", &D::vertex_count)
@@ -147,7 +131,8 @@ their deltas, in ascending vertex order (CSR). Build with sparse_deltas() or add
   m.def(
       "blendshape_mix",
       [](py::handle base, const D& deltas, py::handle weights, py::handle out) {
-        return mix<T>([](const auto&... a) { marionette::blendshape_mix<T>(a...); }, base, deltas, weights, out, "base");
+        return mix<T>([](const auto&... a) { marionette::blendshape_mix<T>(a...); }, base, deltas, weights, out, "base",
+                      true);
       },
       py::arg("base"), py::arg("deltas"), py::arg("weights"), py::arg("out") = py::none(),
       R"doc(v* = base + sum_i w_i delta_i (the LERP blendshape formula), multithreaded, GIL released.
@@ -160,8 +145,9 @@ Returns the (V, 3) mixed positions.)doc");
   m.def(
       "blendshape_mix_normals",
       [](py::handle base_normals, const D& normal_deltas, py::handle weights, py::handle out) {
-        return mix<T>([](const auto&... a) { marionette::blendshape_mix_normals<T>(a...); }, base_normals, normal_deltas, weights, out,
-                      "base_normals");
+        // Not in place: the base normals are the fallback of rows that cancel.
+        return mix<T>([](const auto&... a) { marionette::blendshape_mix_normals<T>(a...); }, base_normals,
+                      normal_deltas, weights, out, "base_normals", false);
       },
       py::arg("base_normals"), py::arg("normal_deltas"), py::arg("weights"), py::arg("out") = py::none(),
       "Normals mixed as blendshape_mix (deltas of the targets' normals), then renormalised;\n"
@@ -182,14 +168,23 @@ py::object make_deltas(py::handle base, py::handle targets, double threshold, py
   SparseDeltas<T> D(b.size());
   {
     py::gil_scoped_release release;
-    const auto bm = rows3(b);
+    const auto bm = bind::rows3(b);
     for (py::ssize_t i = 0; i < t.size(); ++i) {
-      Eigen::Map<const ShapeRows<T>> ti(t.array.data() + i * b.size() * 3, b.size(), 3);
+      Eigen::Map<const Rows3<T>> ti(t.array.data() + i * b.size() * 3, b.size(), 3);
       D.add(bm, ti, static_cast<T>(threshold), g.empty() ? Vec<T>() : g[i]);
     }
   }
   return py::cast(std::move(D));
 }
+
+// The solver with the array its B views (the caller's own, or the one copy made
+// when B was not C-contiguous float64), kept alive as long as the solver.
+struct PySolver : BlendshapeSolver {
+  PySolver(const RowMap& B, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, double lambda, double mu,
+           double l1)
+      : BlendshapeSolver(B, lo, hi, lambda, mu, l1) {}
+  py::object owner;  // set with the GIL held, once the solver is built
+};
 
 py::dict fit_dict(const BlendshapeFit& f) {
   py::dict d;
@@ -224,7 +219,7 @@ threshold  rows whose largest |component| of delta is <= threshold are dropped (
 weights    optional (K, V) per-vertex factors baked into each target's delta
 Returns SparseDeltas (float32) or SparseDeltasF64. GIL released while building.)doc");
 
-  py::class_<BlendshapeSolver>(m, "BlendshapeSolver", R"doc(Bounded blendshape weights:
+  py::class_<PySolver>(m, "BlendshapeSolver", R"doc(Bounded blendshape weights:
   min_w |B w - d|^2 + lambda |w|^2 + mu |w - w_prev|^2 + l1 sum|w_i|,  lo <= w <= hi,
 by a primal active-set method on the normal equations (B^T B formed and factorised
 once; each solve costs one B^T d plus a small QP). Not clamping.
@@ -233,17 +228,24 @@ B       (M, K) float64: column i is target i's delta flattened (x, y, z per vert
 lo, hi  (K,) finite bounds, lo <= hi (slider_min / slider_max)
 lambda_, mu, l1  >= 0)doc")
       .def(py::init([](py::handle B, py::handle lo, py::handle hi, double lambda, double mu, double l1) {
-             const auto b = matrix_batch(B, "B");
+             // B is viewed (a C-contiguous float64 B is not copied at all); NaN is found in parallel.
+             auto b = bind::batch<double>(B, {-1}, "B", false);
+             if (b.single) throw invalid_input("B: expected a 2-d array");
              const Eigen::VectorXd l = vector_of<double>(lo, "lo"), h = vector_of<double>(hi, "hi");
              const auto bm = matrix_of(b);
-             py::gil_scoped_release release;
-             return new BlendshapeSolver(bm, l, h, lambda, mu, l1);
+             std::unique_ptr<PySolver> solver;
+             {
+               py::gil_scoped_release release;
+               solver = std::make_unique<PySolver>(bm, l, h, lambda, mu, l1);
+             }
+             solver->owner = b.array;
+             return solver.release();
            }),
            py::arg("B"), py::arg("lo"), py::arg("hi"), py::arg("lambda_") = 0.0, py::arg("mu") = 0.0,
            py::arg("l1") = 0.0)
       .def(
           "solve",
-          [](const BlendshapeSolver& s, py::handle d, py::handle w_prev) {
+          [](const PySolver& s, py::handle d, py::handle w_prev) {
             const Eigen::VectorXd dv = vector_of<double>(d, "d");
             const Eigen::VectorXd wp = w_prev.is_none() ? Eigen::VectorXd() : vector_of<double>(w_prev, "w_prev");
             BlendshapeFit f;
@@ -259,7 +261,7 @@ lambda_, mu, l1  >= 0)doc")
           "|B w - d|, iterations, converged.")
       .def(
           "solve_frames",
-          [](const BlendshapeSolver& s, py::handle D, py::handle w_start) {
+          [](const PySolver& s, py::handle D, py::handle w_start) {
             const auto db = matrix_batch(D, "D");
             if (db.rows.cols() != s.rows())
               throw invalid_input("D: expected rows of " + std::to_string(s.rows()) + " values, got " +
@@ -286,7 +288,7 @@ lambda_, mu, l1  >= 0)doc")
           "D is (F, M). Returns (weights (F, K), residuals (F,), objectives (F,)). GIL released.")
       .def(
           "objective",
-          [](const BlendshapeSolver& s, py::handle w, py::handle d, py::handle w_prev) {
+          [](const PySolver& s, py::handle w, py::handle d, py::handle w_prev) {
             return s.objective(vector_of<double>(w, "w"), vector_of<double>(d, "d"),
                                w_prev.is_none() ? Eigen::VectorXd() : vector_of<double>(w_prev, "w_prev"));
           },
@@ -296,7 +298,7 @@ lambda_, mu, l1  >= 0)doc")
       .def_property_readonly("lambda_", &BlendshapeSolver::lambda)
       .def_property_readonly("mu", &BlendshapeSolver::mu)
       .def_property_readonly("l1", &BlendshapeSolver::l1)
-      .def_property_readonly("normal_matrix", [](const BlendshapeSolver& s) {
+      .def_property_readonly("normal_matrix", [](const PySolver& s) {
         const Eigen::MatrixXd& H = s.normal_matrix();
         py::array_t<double> out({H.rows(), H.cols()});
         Eigen::Map<Eigen::MatrixXd>(out.mutable_data(), H.rows(), H.cols()) = H;  // symmetric

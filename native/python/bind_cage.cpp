@@ -1,4 +1,4 @@
-// Bindings for spline cages (marionette/osd): a smooth parametric surface over a
+// Bindings for spline cages (marionette/cage; OpenSubdiv code in cage/osd): a smooth parametric surface over a
 // control cage -- the Catmull-Clark limit of a polygon cage (OpenSubdiv) or
 // bicubic Bezier patches -- and the cage deformer built on it.
 //
@@ -12,25 +12,26 @@
 #include <string>
 
 #include "arrays.h"
-#include "marionette/osd/bezier_family.h"
-#include "marionette/osd/cage_deform.h"
-#include "marionette/osd/cage_polygonise.h"
-#include "marionette/osd/catmull_clark_family.h"
+#include "marionette/cage/bezier_family.h"
+#include "marionette/cage/cage_deform.h"
+#include "marionette/cage/cage_polygonise.h"
+#include "marionette/cage/osd/catmull_clark_family.h"
 
 namespace py = pybind11;
 using namespace marionette;
-using namespace marionette::osd;
+using namespace marionette::cage;
+using namespace marionette::cage::osd;
 using py::arg;
 
 namespace {
 
 using Family = std::shared_ptr<const SurfaceFamily>;
 
-Points points_of(const py::object& obj, const char* name) {
+Rows3<double> points_of(const py::object& obj, const char* name) {
   auto flat = py::module_::import("numpy").attr("reshape")(py::module_::import("numpy").attr("asarray")(obj, "float64"),
                                                          py::make_tuple(-1, 3));
   const auto b = bind::batch<double>(flat, {3}, name);
-  return Eigen::Map<const Points>(b.array.data(), b.size(), 3);
+  return Eigen::Map<const Rows3<double>>(b.array.data(), b.size(), 3);
 }
 
 template <typename M>
@@ -61,7 +62,7 @@ struct PyBinding {
   py::array_t<float> deform(const py::object& controls) const {
     const CageSurface surface(family, points_of(controls, "controls"));
     auto out = bind::output<float>(binding.faces.size(), {3}, false);
-    Eigen::Map<FloatPoints> view(out.mutable_data(), binding.faces.size(), 3);
+    auto view = bind::rows3(out, binding.faces.size());
     py::gil_scoped_release release;
     cage_deform(surface, binding, refs, view);
     return out;
@@ -71,25 +72,50 @@ struct PyBinding {
                               const py::object& weights, const py::object& out_obj) const {
     const CageSurface surface(family, points_of(controls, "controls"));
     const Eigen::Index n = binding.faces.size();
-    const auto b = bind::batch<float>(base, {3}, "base");
-    const auto r = bind::batch<float>(reference, {3}, "reference");
+    // float32 (V, 3), copied once if given otherwise; NaN is found by the kernel, in parallel.
+    const auto b = bind::points<float>(base, "base"), r = bind::points<float>(reference, "reference");
     require(b.size() == n && r.size() == n, "base and reference need one row per bound vertex");
     py::array_t<float, py::array::c_style | py::array::forcecast> w;
     if (!weights.is_none()) {
       w = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(weights);
       require(bool(w) && w.ndim() == 1 && w.shape(0) == n, "weights: expected one float per bound vertex");
     }
-    py::array_t<float> out = out_obj.is_none() ? bind::output<float>(n, {3}, false) : out_obj.cast<py::array_t<float>>();
-    require(out.ndim() == 2 && out.shape(0) == n && out.shape(1) == 3 && (out.flags() & py::array::c_style),
-            "out: expected a C-contiguous float32 (V, 3) array");
-    Eigen::Map<FloatPoints> view(out.mutable_data(), n, 3);
+    // out may be base or reference (each row is read before it is written), never a float64 array.
+    py::array_t<float> out = bind::out_array<float>(
+        out_obj, {py::ssize_t(n), 3}, {{b.array, "base", true}, {r.array, "reference", true}, {w, "weights"}});
+    auto view = bind::rows3(out, n);
     const float* wp = weights.is_none() ? nullptr : w.data();
     py::gil_scoped_release release;
-    cage_displace(surface, binding, refs, Eigen::Map<const FloatPoints>(b.array.data(), n, 3),
-                  Eigen::Map<const FloatPoints>(r.array.data(), n, 3), wp, view);
+    cage_displace(surface, binding, refs, bind::rows3(b), bind::rows3(r), wp, view);
     return out;
   }
 };
+
+// An integer array (or sequence) as int32: (N,), or (N, 2) flattened when
+// pairs == 2; None or an empty sequence is empty.
+Eigen::VectorXi indices(const py::handle& obj, const char* name, int pairs = 1) {
+  if (obj.is_none()) return Eigen::VectorXi();
+  const py::array a = py::array::ensure(obj);
+  if (a && a.size() == 0) return Eigen::VectorXi();
+  const py::array checked = bind::numeric_array(obj, name, pairs == 2 ? 2 : 1, true);
+  if (pairs == 2 && checked.shape(1) != 2)
+    throw invalid_input(std::string(name) + ": expected shape (E, 2), got " + bind::shape_string(checked));
+  return bind::int32_vector(checked, name);
+}
+
+// Blender creases (N,) in [0, 1] as OpenSubdiv sharpness (see blender_crease_sharpness).
+Eigen::VectorXd crease_sharpness(const py::handle& obj, const char* name) {
+  if (obj.is_none()) return Eigen::VectorXd();
+  const auto b = bind::batch<double>(obj, {}, name);
+  if (b.single) throw invalid_input(std::string(name) + ": expected a 1-d array");
+  Eigen::VectorXd out(b.size());
+  for (Eigen::Index i = 0; i < out.size(); ++i) {
+    const double c = b.rows(i, 0);
+    require(c >= 0 && c <= 1, std::string(name) + ": expected values in [0, 1]");
+    out[i] = blender_crease_sharpness(c);
+  }
+  return out;
+}
 
 py::tuple evaluate_py(const Family& f, const py::object& controls, const py::object& faces, const py::object& uv) {
   const CageSurface s(f, points_of(controls, "controls"));
@@ -97,7 +123,7 @@ py::tuple evaluate_py(const Family& f, const py::object& controls, const py::obj
   require(bool(fa) && fa.ndim() == 1, "faces: expected a 1-d integer array");
   const auto u = bind::batch<double>(uv, {2}, "uv");
   require(u.size() == fa.shape(0), "faces and uv differ in length");
-  Points P, Du, Dv;
+  Rows3<double> P, Du, Dv;
   {
     py::gil_scoped_release release;
     s.evaluate(Eigen::Map<const Eigen::VectorXi>(fa.data(), fa.shape(0)),
@@ -108,7 +134,7 @@ py::tuple evaluate_py(const Family& f, const py::object& controls, const py::obj
 
 py::tuple polygonise_py(const Family& f, const py::object& controls, int n) {
   const CageSurface s(f, points_of(controls, "controls"));
-  Points V;
+  Rows3<double> V;
   Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> Q;
   Params UV;
   Eigen::VectorXi faces;
@@ -127,7 +153,7 @@ struct PyLocator {
     CageBinding result;
     {
       py::gil_scoped_release release;
-      result = locator->bind(Eigen::Map<const Points>(v.array.data(), v.size(), 3));
+      result = locator->bind(Eigen::Map<const Rows3<double>>(v.array.data(), v.size(), 3));
     }
     return PyBinding(family, std::move(result));
   }
@@ -153,7 +179,7 @@ PyBinding binding_py(const Family& f, const py::object& faces, const py::object&
   CageBinding b;
   b.faces = Eigen::Map<const Eigen::VectorXi>(fa.data(), n);
   b.uv = Eigen::Map<const Params>(u.array.data(), n, 2);
-  b.offsets = Eigen::Map<const Points>(o.array.data(), n, 3);
+  b.offsets = Eigen::Map<const Rows3<double>>(o.array.data(), n, 3);
   const int nf = f->num_faces();
   for (Eigen::Index i = 0; i < n; ++i)
     require(b.faces[i] >= 0 && b.faces[i] < nf, "faces: index " + std::to_string(b.faces[i]) + " outside this cage's " +
@@ -201,23 +227,22 @@ OpenSubdiv sharpness 10 * crease^2 as Blender's subsurf does; corner_vertices (K
 with corner_values (K,): Blender's vertex creases, mapped the same way. keep_corners=True is
 Blender's boundary_smooth='PRESERVE_CORNERS' (False: 'ALL'). Raises InvalidInput on
 non-manifold or malformed topology.)doc")
-      .def(py::init([](int nv, std::vector<int> sizes, std::vector<int> verts, std::vector<std::array<int, 2>> edges,
-                       std::vector<double> creases, std::vector<int> corners, std::vector<double> corner_creases,
-                       int isolation, bool keep_corners) {
-             for (auto* values : {&creases, &corner_creases})
-               for (double& c : *values) {
-                 require(std::isfinite(c) && c >= 0 && c <= 1,
-                         "crease_values, corner_values: expected values in [0, 1]");
-                 c = blender_crease_sharpness(c);
-               }
+      .def(py::init([](int nv, py::handle sizes, py::handle verts, py::handle edges, py::handle creases,
+                       py::handle corners, py::handle corner_creases, int isolation, bool keep_corners) {
+             const Eigen::VectorXi s = indices(sizes, "face_sizes"), v = indices(verts, "face_vertices");
+             const Eigen::VectorXi c = indices(corners, "corner_vertices");
+             const Eigen::VectorXi e = indices(edges, "crease_edges", 2);
+             const Eigen::VectorXd cs = crease_sharpness(creases, "crease_values");
+             const Eigen::VectorXd ks = crease_sharpness(corner_creases, "corner_values");
              CatmullClarkOptions o;
              o.isolation = isolation;
              o.keep_corners = keep_corners;
-             return std::make_shared<CatmullClarkFamily>(nv, sizes, verts, edges, creases, corners, corner_creases, o);
+             const Eigen::Map<const CatmullClarkFamily::IndexPairs> pairs(e.data(), e.size() / 2, 2);
+             py::gil_scoped_release release;
+             return std::make_shared<CatmullClarkFamily>(nv, s, v, pairs, cs, c, ks, o);
            }),
-           arg("vertex_count"), arg("face_sizes"), arg("face_vertices"),
-           arg("crease_edges") = std::vector<std::array<int, 2>>{}, arg("crease_values") = std::vector<double>{},
-           arg("corner_vertices") = std::vector<int>{}, arg("corner_values") = std::vector<double>{},
+           arg("vertex_count"), arg("face_sizes"), arg("face_vertices"), arg("crease_edges") = py::none(),
+           arg("crease_values") = py::none(), arg("corner_vertices") = py::none(), arg("corner_values") = py::none(),
            arg("isolation") = 6, arg("keep_corners") = true)
       .def("base_face", &CatmullClarkFamily::base_face, arg("ptex_face"));
 

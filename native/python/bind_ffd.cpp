@@ -8,7 +8,7 @@
 
 namespace py = pybind11;
 using marionette::FfdOutside;
-using marionette::FfdRows;
+using marionette::Rows3;
 using marionette::invalid_input;
 
 namespace {
@@ -42,45 +42,26 @@ Eigen::Vector3d corner(const py::handle& obj, const char* name) {
   return Eigen::Vector3d(b.rows(0, 0), b.rows(0, 1), b.rows(0, 2));
 }
 
-// The caller's `out`: same dtype and shape as rest, C-contiguous, writeable (the
-// kernel itself refuses an out that overlaps rest without being rest).
-template <typename T>
-py::array_t<T> given_output(const py::handle& out, const marionette::bind::Batch<T>& rest) {
-  if (!py::isinstance<py::array>(out)) throw invalid_input("out: expected a numpy array or None");
-  auto arr = py::reinterpret_borrow<py::array>(out);
-  if (!arr.dtype().is(py::dtype::of<T>()))
-    throw invalid_input(std::string("out: expected dtype ") + (sizeof(T) == 4 ? "float32" : "float64") +
-                        " like rest, got " + std::string(py::str(arr.dtype())));
-  if (!(arr.flags() & py::array::c_style)) throw invalid_input("out: must be C-contiguous");
-  if (!arr.writeable()) throw invalid_input("out: must be writeable");
-  const auto n = rest.size();
-  const bool shape_ok = rest.single ? (arr.ndim() == 1 && arr.shape(0) == 3)
-                                    : (arr.ndim() == 2 && arr.shape(0) == n && arr.shape(1) == 3);
-  if (!shape_ok)
-    throw invalid_input("out: expected shape " + marionette::bind::shape_string(rest.array) + ", got " +
-                        marionette::bind::shape_string(arr));
-  return py::reinterpret_borrow<py::array_t<T>>(out);
-}
-
 template <typename T>
 py::object ffd(const py::handle& rest, const py::handle& matrix, const py::handle& points,
                const py::handle& control, const py::handle& grid_min, const py::handle& grid_max,
                const std::string& outside, double falloff, const py::handle& out) {
   namespace bind = marionette::bind;
-  const auto V = bind::batch<T>(rest, {3}, "rest");
+  // NaN in rest is found by the kernel, in parallel with the GIL released.
+  const auto V = bind::batch<T>(rest, {3}, "rest", false);
   const auto M = bind::batch<double>(matrix, {4, 4}, "matrix");
   if (!M.single) throw invalid_input("matrix: expected shape (4, 4)");
   const auto P = bind::batch<double>(control, {3}, "control");
   const Eigen::Array3i pts = parse_points(points);
   const Eigen::Vector3d lo = corner(grid_min, "grid_min"), hi = corner(grid_max, "grid_max");
   const FfdOutside mode = parse_outside(outside);
-  py::array_t<T> result = out.is_none() ? bind::output<T>(V.size(), {3}, V.single) : given_output<T>(out, V);
+  py::array_t<T> result = bind::out_array<T>(out, bind::shape_of(V), {{V.array, "rest", true}});
 
   const Eigen::Index n = V.size();
-  const Eigen::Map<const FfdRows<T>> Vm(V.array.data(), n, 3);
-  const Eigen::Map<const FfdRows<double>> Pm(P.array.data(), P.size(), 3);
+  const auto Vm = bind::rows3(V);
+  const Eigen::Map<const Rows3<double>> Pm(P.array.data(), P.size(), 3);
   const Eigen::Matrix4d Mm = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(M.array.data());
-  Eigen::Map<FfdRows<T>> Om(result.mutable_data(), n, 3);
+  auto Om = bind::rows3(result, n);
   {
     py::gil_scoped_release release;
     marionette::ffd<T>(Vm, Mm, pts, Pm, lo, hi, mode, falloff, Om);
@@ -91,6 +72,10 @@ py::object ffd(const py::handle& rest, const py::handle& matrix, const py::handl
 }  // namespace
 
 void bind_ffd(py::module_& m) {
+  m.def("ffd_isa", [] { return std::string(marionette::ffd_isa()); },
+        R"doc(The instruction-set path ffd() runs on this CPU now: 'avx512', 'avx2' or 'portable'.
+The widest the CPU has, capped by the environment variable MARIONETTE_KERNEL_ISA
+('avx2' or 'portable'), which is read on every call.)doc");
   m.def(
       "ffd",
       [](py::handle rest, py::handle matrix, py::handle points, py::handle control, py::handle grid_min,

@@ -25,6 +25,7 @@ namespace ik = marionette::ik;
 using namespace pybind11::literals;
 using marionette::invalid_input;
 using marionette::require;
+using marionette::Rows3;
 
 namespace {
 
@@ -212,7 +213,7 @@ space) of the chain's bones, root first. frames: (N, 4, 4) rigid; lengths: (N,).
       .def("forward",
            [](const Chain& c, const py::object& angles) {
              const Vector a = angles_arg(c, angles, "angles");
-             ik::Points<double> P(c.bones() + 1, 3);
+             Rows3<double> P(c.bones() + 1, 3);
              ik::forward_kinematics<double>(c, a.size() ? a : Vector::Zero(c.dofs()), P);
              const Vector flat = Eigen::Map<const Vector>(P.data(), P.size());
              return as_rows(flat, 3);
@@ -266,57 +267,42 @@ within limits and scaled by (1 - stiffness). iterations: sweeps; tolerance: dist
 max_angle: damping, the largest turn of one step (radians); min_angle: smaller steps are
 skipped; ball_joints=False: per-DOF steps everywhere. Returns an IKResult.)doc");
 
-  const ik::JacobianOptions<double> jd;
+  using Options = ik::JacobianOptions<double>;
+  py::class_<Options> options_class(m, "JacobianOptions", R"doc(
+The options of solve_jacobian and JacobianSolver. JacobianOptions(**fields) sets any of
+the fields below by name (the others keep their defaults); unknown names raise TypeError.
+
+method:          'dls' (damped least squares, adaptive damping), 'right_pinv' (J^T (J J^T)^+),
+                 'left_pinv' ((J^T J)^+ J^T, by complete orthogonal decomposition) or 'sdls'
+                 (Buss & Kim's selectively damped least squares).
+iterations, tolerance: the iteration cap and the distance to the target that stops.
+damping, singular_region, max_target_step: fractions of chain.reach; damping is lambda
+(the largest, when adaptive_damping: it grows as the smallest singular value falls below
+singular_region, and with error_damping * |dx|). rcond: pseudo-inverse cutoff.
+max_step_angle:  the largest change of one DOF per iteration (radians).
+rest_pull:       null-space gain in [0, 1]: (J^+ J - I)(theta - theta0) pulls toward rest_angles
+                 ((N, 3), None: the rest pose) without moving the end effector; iterations go
+                 on until every step is below rest_tolerance.
+orientation_weight, orientation_tolerance: the rotation rows (with a target_rotation).
+sdls_max_angle:  SDLS's largest joint change per singular direction.)doc");
   m.def("solve_jacobian",
-        [](const Chain& c, const py::object& target, const py::object& angles0, const std::string& method,
-           const py::object& target_rotation, int iterations, double tolerance, double damping,
-           bool adaptive_damping, double error_damping, double singular_region, double rcond,
-           double max_step_angle, double max_target_step, double rest_pull, const py::object& rest_angles,
-           double rest_tolerance, double orientation_weight, double orientation_tolerance,
-           double sdls_max_angle) {
+        [](const Chain& c, const py::object& target, const py::object& angles0, const py::object& target_rotation,
+           const Options* options) {
           const Vec3 t = point_arg(target, "target");
           const Vector a = angles_arg(c, angles0, "angles0");
           const std::optional<Eigen::Matrix3d> R = rotation_arg(target_rotation);
-          ik::JacobianOptions<double> o;
-          o.method = jacobian_method(method);
-          o.max_iterations = iterations;
-          o.tolerance = tolerance;
-          o.damping = damping;
-          o.adaptive_damping = adaptive_damping;
-          o.error_damping = error_damping;
-          o.singular_region = singular_region;
-          o.rcond = rcond;
-          o.max_step_angle = max_step_angle;
-          o.max_target_step = max_target_step;
-          o.rest_pull = rest_pull;
-          o.rest_angles = angles_arg(c, rest_angles, "rest_angles");
-          o.rest_tolerance = rest_tolerance;
-          o.orientation_weight = orientation_weight;
-          o.orientation_tolerance = orientation_tolerance;
-          o.sdls_max_angle = sdls_max_angle;
+          const Options o = options ? *options : Options();
           py::gil_scoped_release release;
           return ik::jacobian_ik<double>(c, t, a, o, R);
         },
-        "chain"_a, "target"_a, "angles0"_a = py::none(), "method"_a = "dls", "target_rotation"_a = py::none(),
-        "iterations"_a = jd.max_iterations, "tolerance"_a = jd.tolerance, "damping"_a = jd.damping,
-        "adaptive_damping"_a = jd.adaptive_damping, "error_damping"_a = jd.error_damping,
-        "singular_region"_a = jd.singular_region, "rcond"_a = jd.rcond, "max_step_angle"_a = jd.max_step_angle,
-        "max_target_step"_a = jd.max_target_step, "rest_pull"_a = jd.rest_pull, "rest_angles"_a = py::none(),
-        "rest_tolerance"_a = jd.rest_tolerance, "orientation_weight"_a = jd.orientation_weight,
-        "orientation_tolerance"_a = jd.orientation_tolerance, "sdls_max_angle"_a = jd.sdls_max_angle, R"doc(
-Jacobian IK toward target (3,) in chain space, from angles0 ((N, 3), None: rest).
+        "chain"_a, "target"_a, "angles0"_a = py::none(), "target_rotation"_a = py::none(),
+        "options"_a = py::none(), R"doc(Jacobian IK toward target (3,) in chain space, from angles0 ((N, 3), None: rest).
 
 method:          'dls' (damped least squares, adaptive damping), 'right_pinv' (J^T (J J^T)^+),
                  'left_pinv' ((J^T J)^+ J^T, by complete orthogonal decomposition) or 'sdls'
                  (Buss & Kim's selectively damped least squares).
 target_rotation: (3, 3) chain-space rotation for the last bone's posed frame, or None.
-damping, singular_region, max_target_step: fractions of chain.reach; damping is lambda
-(the largest, when adaptive: it grows as the smallest singular value falls below
-singular_region, and with error_damping * |dx|).
-max_step_angle:  the largest change of one DOF per iteration (radians).
-rest_pull:       null-space gain in [0, 1]: (J^+ J - I)(theta - theta0) pulls toward rest_angles
-                 ((N, 3), None: the rest pose) without moving the end effector; iterations go
-                 on until every step is below rest_tolerance.
+options:         a JacobianOptions (None: the defaults, damped least squares).
 Locked DOFs keep their start values; limits are kept by the clamping loop; stiffness weights
 the columns by (1 - stiffness). Returns an IKResult.)doc");
 
@@ -343,11 +329,18 @@ chains: every joint on the root-target line), and the start iterative solvers ne
       },
       "angles"_a, "(N, 4) unit quaternions (w, x, y, z) of (N, 3) joint angles: Euler((x, y, z), 'YZX').");
 
-  using Options = ik::JacobianOptions<double>;
-  py::class_<Options>(m, "JacobianOptions", R"doc(
-The options of solve_jacobian, for a JacobianSolver: the same names, defaults and meanings
-(iterations is solve_jacobian's iterations; rest_angles (N, 3) or None).)doc")
-      .def(py::init<>())
+  options_class
+      .def(py::init([](const py::kwargs& fields) {
+        // Set through the properties below, so each field is converted and checked once, in one place.
+        py::object o = py::cast(Options());
+        for (const auto& item : fields) {
+          const std::string name = py::str(item.first);
+          if (name.rfind("_", 0) == 0 || !py::hasattr(py::type::of(o), name.c_str()))
+            throw py::type_error("JacobianOptions: unknown field '" + name + "'");
+          o.attr(name.c_str()) = item.second;
+        }
+        return o.cast<Options>();
+      }))
       .def_property(
           "method", [](const Options& o) { return method_name(o.method); },
           [](Options& o, const std::string& name) { o.method = jacobian_method(name); })
@@ -427,7 +420,7 @@ rest). Locks and limits are applied afterwards (then the result may miss). Retur
            double max_step, int iterations, double tolerance, double rest_pull, const py::object& poles,
            const std::string& axis, double pole_angle) {
           auto T = bind::batch<double>(targets, {3}, "targets");
-          const ik::Points<double> P = T.rows;
+          const Rows3<double> P = T.rows;
           ik::TrajectoryOptions<double> o;
           o.max_step = max_step;
           if (solver == "ccd") o.solver = ik::TrajectorySolver::ccd;
@@ -460,7 +453,7 @@ rest). Locks and limits are applied afterwards (then the result may miss). Retur
           return py::dict("angles"_a = angles, "error"_a = error, "iterations"_a = its, "converged"_a = converged);
         },
         "chain"_a, "targets"_a, "angles0"_a = py::none(), "solver"_a = "dls", "max_step"_a = 0.05,
-        "iterations"_a = jd.max_iterations, "tolerance"_a = jd.tolerance, "rest_pull"_a = 0.0,
+        "iterations"_a = Options().max_iterations, "tolerance"_a = Options().tolerance, "rest_pull"_a = 0.0,
         "poles"_a = py::none(), "bend_axis"_a = "X", "pole_angle"_a = 0.0, R"doc(
 IK along a path: targets (K, 3), solved in order, each from the previous solution, the end
 effector moved toward each in sub-steps of at most max_step * chain.reach, so that poses

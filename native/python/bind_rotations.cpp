@@ -33,18 +33,6 @@ py::ssize_t item_size(const Shape& item) {
   return size;
 }
 
-std::string shape_text(const Shape& shape) {
-  std::string text = "(";
-  for (size_t d = 0; d < shape.size(); ++d) text += (d ? ", " : "") + std::to_string(shape[d]);
-  return text + (shape.size() == 1 ? ",)" : ")");
-}
-
-bool overlaps(const py::array& a, const py::array& b) {
-  const auto* a0 = static_cast<const char*>(a.data());
-  const auto* b0 = static_cast<const char*>(b.data());
-  return a.nbytes() && b.nbytes() && a0 < b0 + b.nbytes() && b0 < a0 + a.nbytes();
-}
-
 // The result: a new (n, *item) array (`item` alone when single), or the caller's
 // `out` once it is checked to be exactly that: dtype, shape, C-contiguous,
 // writeable, and sharing no memory with an input unless it is that input
@@ -59,24 +47,11 @@ struct Output {
 
   static py::array_t<T> make(py::ssize_t n, const Shape& item, bool single, const py::handle& out,
                              std::initializer_list<const py::array*> inputs) {
-    using marionette::require;
-    if (out.is_none()) return bind::output<T>(n, item, single);
-    require(py::isinstance<py::array>(out), "out: expected a numpy array or None");
-    auto given = py::reinterpret_borrow<py::array>(out);
-    require(given.dtype().is(py::dtype::of<T>()), std::string("out: expected dtype ") +
-                                                      (sizeof(T) == 4 ? "float32" : "float64") + ", got " +
-                                                      std::string(py::str(given.dtype())));
-    require(given.flags() & py::array::c_style, "out: must be C-contiguous");
-    require(given.writeable(), "out: must be writeable");
     Shape want = item;
     if (!single) want.insert(want.begin(), n);
-    const Shape got(given.shape(), given.shape() + given.ndim());
-    require(got == want, "out: expected shape " + shape_text(want) + ", got " + shape_text(got));
-    for (const py::array* input : inputs)
-      require(!overlaps(given, *input) ||
-                  (given.data() == input->data() && Shape(input->shape(), input->shape() + input->ndim()) == want),
-              "out: shares memory with an input (only an input of the result's own shape may be overwritten)");
-    return py::reinterpret_borrow<py::array_t<T>>(given);
+    std::vector<bind::Operand> operands;
+    for (const py::array* input : inputs) operands.push_back({*input, "an input", true});
+    return bind::out_array<T>(out, want, operands);
   }
 };
 

@@ -13,7 +13,7 @@ void bind_interpolation(py::module_& m);
 void bind_surfaces(py::module_& m);
 void bind_ffd(py::module_& m);
 void bind_cage(py::module_& m);
-void bind_skinning(py::module_& m);
+void bind_skin(py::module_& m);
 void bind_ik(py::module_& m);
 void bind_blendshape(py::module_& m);
 
@@ -30,7 +30,7 @@ PYBIND11_MODULE(native, m) {
   bind_surfaces(m);
   bind_ffd(m);
   bind_cage(m);
-  bind_skinning(m);
+  bind_skin(m);
   bind_ik(m);
   bind_blendshape(m);
 }

@@ -25,7 +25,8 @@ constexpr std::ptrdiff_t kDeformParallelMin = 4096;
 
 // body(begin, end) over consecutive chunks covering [0, n): in parallel when
 // n >= serial_below (below it one core finishes before a second would start),
-// else as one call body(0, n). Chunks hold at least `grain` items.
+// else as one call body(0, n). Chunks hold about `grain` items (TBB splits ranges
+// larger than it).
 template <typename F>
 void parallel_chunks(std::ptrdiff_t n, std::ptrdiff_t serial_below, F&& body, std::ptrdiff_t grain = 1024) {
   if (n <= 0) return;

@@ -7,6 +7,7 @@
 
 #include "marionette/error.h"
 #include "marionette/parallel.h"
+#include "../first_nonfinite.h"
 
 namespace marionette {
 namespace {
@@ -65,8 +66,8 @@ void mix_range(const T* base, Eigen::Index bs, const SparseDeltas<T>& D, const T
 }
 
 template <typename T, bool Normalize>
-void mix(const Eigen::Ref<const ShapeRows<T>>& base, const SparseDeltas<T>& D,
-         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& w, Eigen::Ref<ShapeRows<T>> out) {
+void mix(const Eigen::Ref<const Rows3<T>>& base, const SparseDeltas<T>& D,
+         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& w, Eigen::Ref<Rows3<T>> out) {
   const Eigen::Index n = base.rows();
   const Eigen::Index ranges = (n + kRange - 1) / kRange;
   const T* b = base.data();
@@ -80,30 +81,32 @@ void mix(const Eigen::Ref<const ShapeRows<T>>& base, const SparseDeltas<T>& D,
 }  // namespace
 
 template <typename T>
-void blendshape_mix(const Eigen::Ref<const ShapeRows<T>>& base, const SparseDeltas<T>& deltas,
+void blendshape_mix(const Eigen::Ref<const Rows3<T>>& base, const SparseDeltas<T>& deltas,
                     const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights,
-                    Eigen::Ref<ShapeRows<T>> out) {
+                    Eigen::Ref<Rows3<T>> out) {
   check("blendshape_mix", base.rows(), deltas, weights, out.rows());
+  detail::require_finite_rows(base, "blendshape_mix", "base");
   mix<T, false>(base, deltas, weights, out);
 }
 
 template <typename T>
-void blendshape_mix_normals(const Eigen::Ref<const ShapeRows<T>>& base_normals, const SparseDeltas<T>& normal_deltas,
+void blendshape_mix_normals(const Eigen::Ref<const Rows3<T>>& base_normals, const SparseDeltas<T>& normal_deltas,
                             const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights,
-                            Eigen::Ref<ShapeRows<T>> out) {
+                            Eigen::Ref<Rows3<T>> out) {
   check("blendshape_mix_normals", base_normals.rows(), normal_deltas, weights, out.rows());
+  detail::require_finite_rows(base_normals, "blendshape_mix_normals", "base_normals");
   require(out.data() != base_normals.data() || out.outerStride() != base_normals.outerStride(),
           "blendshape_mix_normals: out must not be base_normals (its rows are the fallback)");
   mix<T, true>(base_normals, normal_deltas, weights, out);
 }
 
 #define MARIONETTE_MIX(T)                                                                                      \
-  template void blendshape_mix<T>(const Eigen::Ref<const ShapeRows<T>>&, const SparseDeltas<T>&,               \
+  template void blendshape_mix<T>(const Eigen::Ref<const Rows3<T>>&, const SparseDeltas<T>&,               \
                                   const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>&,                \
-                                  Eigen::Ref<ShapeRows<T>>);                                                   \
-  template void blendshape_mix_normals<T>(const Eigen::Ref<const ShapeRows<T>>&, const SparseDeltas<T>&,       \
+                                  Eigen::Ref<Rows3<T>>);                                                   \
+  template void blendshape_mix_normals<T>(const Eigen::Ref<const Rows3<T>>&, const SparseDeltas<T>&,       \
                                           const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>&,        \
-                                          Eigen::Ref<ShapeRows<T>>);
+                                          Eigen::Ref<Rows3<T>>);
 MARIONETTE_MIX(float)
 MARIONETTE_MIX(double)
 #undef MARIONETTE_MIX

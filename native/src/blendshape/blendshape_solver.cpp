@@ -7,6 +7,7 @@
 
 #include "marionette/error.h"
 #include "marionette/parallel.h"
+#include "../first_nonfinite.h"
 
 namespace marionette {
 namespace {
@@ -32,11 +33,132 @@ Piece piece(double lo, double hi, int sign, bool split) {
   return sign > 0 ? Piece{0, hi, +1} : Piece{lo, 0, -1};
 }
 
+
+// The primal active-set iteration of solve_normal, one named step per method.
+// Each variable is free or fixed at an end of its piece; w is always feasible.
+struct ActiveSet {
+  const Eigen::MatrixXd& H;
+  const Eigen::LLT<Eigen::MatrixXd>& full;  // H factorised, for an all-free working set
+  const Eigen::VectorXd &lo, &hi;
+  const double c;          // the L1 weight on each piece (l1 / 2)
+  const Eigen::VectorXd g;  // B^T d + mu w_prev
+  const double scale;      // of H w and g, for the round-off threshold of multipliers
+  Eigen::VectorXd w, sign;
+  std::vector<Piece> P;
+  std::vector<State> state;
+  std::vector<Eigen::Index> F;  // the free variables of the current working set
+
+  // Start from the previous weights, clamped; variables on a bound start fixed there.
+  ActiveSet(const Eigen::MatrixXd& H, const Eigen::LLT<Eigen::MatrixXd>& full, const Eigen::VectorXd& lo,
+            const Eigen::VectorXd& hi, double c, Eigen::VectorXd g, const Eigen::VectorXd& wp)
+      : H(H), full(full), lo(lo), hi(hi), c(c), g(std::move(g)),
+        scale(this->g.cwiseAbs().maxCoeff() + c), w(wp.cwiseMax(lo).cwiseMin(hi)), sign(wp.size()),
+        P(size_t(wp.size())), state(size_t(wp.size())) {
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      P[i] = piece(lo[i], hi[i], w[i] < 0 ? -1 : +1, c > 0);
+      state[i] = w[i] == P[i].a ? kAtLow : w[i] == P[i].b ? kAtHigh : kFree;
+    }
+  }
+
+  // Gather the free variables (and every piece's sign); false when none is free.
+  bool collect_free() {
+    F.clear();
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      if (state[i] == kFree) F.push_back(i);
+      sign[i] = P[i].sign;
+    }
+    return !F.empty();
+  }
+
+  // The minimiser over the free variables with the fixed ones where they are:
+  // H_FF x = g_F - c sign_F - H_FX w_X.
+  Eigen::VectorXd free_minimiser() const {
+    Eigen::VectorXd fixed = w;
+    for (Eigen::Index i : F) fixed[i] = 0;
+    const Eigen::VectorXd r = g - c * sign - H * fixed;
+    const Eigen::Index n = static_cast<Eigen::Index>(F.size());
+    if (n == w.size()) return full.solve(r);
+    Eigen::MatrixXd Hf(n, n);
+    Eigen::VectorXd rf(n);
+    for (Eigen::Index p = 0; p < n; ++p) {
+      rf[p] = r[F[p]];
+      for (Eigen::Index q = 0; q < n; ++q) Hf(p, q) = H(F[p], F[q]);
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(Hf);
+    // A principal block of a positive definite H is positive definite; LDLT only guards round-off.
+    return llt.info() == Eigen::Success ? Eigen::VectorXd(llt.solve(rf)) : Eigen::VectorXd(Hf.ldlt().solve(rf));
+  }
+
+  // Move the free variables towards free_minimiser() until the first bound met.
+  // True when a bound stopped the step (that variable is now fixed there).
+  bool step_to_free_minimiser() {
+    const Eigen::VectorXd x = free_minimiser();
+    const Eigen::Index n = static_cast<Eigen::Index>(F.size());
+    double alpha = 1;
+    Eigen::Index block = -1;
+    State block_state = kFree;
+    for (Eigen::Index p = 0; p < n; ++p) {
+      const Eigen::Index i = F[p];
+      const double step = x[p] - w[i];
+      if (x[p] < P[i].a && step < 0) {
+        const double t = (P[i].a - w[i]) / step;
+        if (t < alpha) alpha = t, block = i, block_state = kAtLow;
+      } else if (x[p] > P[i].b && step > 0) {
+        const double t = (P[i].b - w[i]) / step;
+        if (t < alpha) alpha = t, block = i, block_state = kAtHigh;
+      }
+    }
+    for (Eigen::Index p = 0; p < n; ++p) w[F[p]] += alpha * (x[p] - w[F[p]]);
+    if (block >= 0) {
+      w[block] = block_state == kAtLow ? P[block].a : P[block].b;
+      state[block] = block_state;
+      return true;
+    }
+    for (Eigen::Index i : F) w[i] = std::min(std::max(w[i], P[i].a), P[i].b);
+    return false;
+  }
+
+  // Free the fixed variable whose multiplier has the most wrong sign (at 0: whose
+  // smooth gradient leaves [-c, c], onto the other piece). False when none does:
+  // w satisfies the KKT conditions.
+  bool release_worst_fixed() {
+    const Eigen::VectorXd grad = H * w - g;  // smooth part of the gradient
+    Eigen::Index best = -1;
+    // Multipliers below round-off of H w and g count as zero.
+    double worst = 1e-11 * (scale + H.diagonal().maxCoeff() * (1 + w.cwiseAbs().maxCoeff()));
+    int best_sign = 0;
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      if (state[i] == kFree) continue;
+      const Piece& p = P[i];
+      const double along = grad[i] + c * p.sign;  // derivative within the piece
+      const bool roomy = p.a < p.b;
+      double v = 0;
+      int s = p.sign;
+      if (state[i] == kAtLow) {
+        if (roomy && -along > v) v = -along;
+        if (p.a == 0 && p.sign > 0 && lo[i] < 0 && grad[i] - c > v) v = grad[i] - c, s = -1;
+      } else {
+        if (roomy && along > v) v = along;
+        if (p.b == 0 && p.sign < 0 && hi[i] > 0 && -(grad[i] + c) > v) v = -(grad[i] + c), s = +1;
+      }
+      if (v > worst) worst = v, best = i, best_sign = s;
+    }
+    if (best < 0) return false;
+    P[best] = piece(lo[best], hi[best], best_sign, c > 0);
+    state[best] = kFree;
+    return true;
+  }
+};
+
 }  // namespace
 
-BlendshapeSolver::BlendshapeSolver(const Eigen::Ref<const RowMatrix>& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
+BlendshapeSolver::BlendshapeSolver(const RowMatrix& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
                                    const Eigen::Ref<const Eigen::VectorXd>& hi, double lambda, double mu, double l1)
-    : lambda_(lambda), mu_(mu), l1_(l1) {
+    : BlendshapeSolver(RowMap(B.data(), B.rows(), B.cols()), lo, hi, lambda, mu, l1) {}
+
+BlendshapeSolver::BlendshapeSolver(const RowMap& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
+                                   const Eigen::Ref<const Eigen::VectorXd>& hi, double lambda, double mu, double l1)
+    : B_(B), lambda_(lambda), mu_(mu), l1_(l1) {
   const Eigen::Index K = B.cols();
   require(K >= 1 && B.rows() >= 1, "BlendshapeSolver: B must have at least one row and one column, got " +
                                        std::to_string(B.rows()) + " by " + std::to_string(K));
@@ -50,8 +172,8 @@ BlendshapeSolver::BlendshapeSolver(const Eigen::Ref<const RowMatrix>& B, const E
   require_nonnegative(lambda, "lambda");
   require_nonnegative(mu, "mu");
   require_nonnegative(l1, "l1");
-  require(B.allFinite(), "BlendshapeSolver: B contains NaN or infinite values");
-  B_ = B;
+  const Eigen::Index bad = detail::first_nonfinite_row(B);
+  require(bad < 0, "BlendshapeSolver: B row " + std::to_string(bad) + " contains NaN or infinite values");
   lo_ = lo;
   hi_ = hi;
   // The #M #K^2 part, once per problem (Eigen's blocked product).
@@ -100,104 +222,24 @@ BlendshapeFit BlendshapeSolver::solve_normal(const Eigen::VectorXd& Btd, double 
   const Eigen::Index K = keys();
   require(Btd.size() == K && wp.size() == K, "BlendshapeSolver.solve_normal: expected vectors of size " +
                                                  std::to_string(K));
-  const double c = l1_ / 2;
-  const Eigen::VectorXd g = Btd + mu_ * wp;
-
-  // Start from the previous weights, clamped; variables on a bound start fixed there.
-  Eigen::VectorXd w = wp.cwiseMax(lo_).cwiseMin(hi_);
-  std::vector<Piece> P(K);
-  std::vector<State> state(K);
-  for (Eigen::Index i = 0; i < K; ++i) {
-    P[i] = piece(lo_[i], hi_[i], w[i] < 0 ? -1 : +1, c > 0);
-    state[i] = w[i] == P[i].a ? kAtLow : w[i] == P[i].b ? kAtHigh : kFree;
-  }
-  const double gscale = g.cwiseAbs().maxCoeff() + c, hscale = H_.diagonal().maxCoeff();
-
+  ActiveSet set(H_, full_, lo_, hi_, l1_ / 2, Btd + mu_ * wp, wp);
   BlendshapeFit fit;
   const int cap = 10 * static_cast<int>(K) + 100;
-  std::vector<Eigen::Index> F;
-  Eigen::VectorXd sign(K);
   while (true) {
     if (++fit.iterations > cap) {
       fit.converged = false;
       break;
     }
-    F.clear();
-    for (Eigen::Index i = 0; i < K; ++i) {
-      if (state[i] == kFree) F.push_back(i);
-      sign[i] = P[i].sign;
-    }
-    if (!F.empty()) {
-      // Minimise over the free variables with the others where they are:
-      // H_FF x = g_F - c sign_F - H_FX w_X.
-      Eigen::VectorXd fixed = w;
-      for (Eigen::Index i : F) fixed[i] = 0;
-      const Eigen::VectorXd r = g - c * sign - H_ * fixed;
-      const Eigen::Index n = static_cast<Eigen::Index>(F.size());
-      Eigen::VectorXd x;
-      if (n == K) {
-        x = full_.solve(r);
-      } else {
-        Eigen::MatrixXd Hf(n, n);
-        Eigen::VectorXd rf(n);
-        for (Eigen::Index p = 0; p < n; ++p) {
-          rf[p] = r[F[p]];
-          for (Eigen::Index q = 0; q < n; ++q) Hf(p, q) = H_(F[p], F[q]);
-        }
-        Eigen::LLT<Eigen::MatrixXd> llt(Hf);
-        // A principal block of a positive definite H is positive definite; LDLT only guards round-off.
-        x = llt.info() == Eigen::Success ? Eigen::VectorXd(llt.solve(rf)) : Eigen::VectorXd(Hf.ldlt().solve(rf));
-      }
-      // Step towards it until the first bound.
-      double alpha = 1;
-      Eigen::Index block = -1;
-      State block_state = kFree;
-      for (Eigen::Index p = 0; p < n; ++p) {
-        const Eigen::Index i = F[p];
-        const double step = x[p] - w[i];
-        if (x[p] < P[i].a && step < 0) {
-          const double t = (P[i].a - w[i]) / step;
-          if (t < alpha) alpha = t, block = i, block_state = kAtLow;
-        } else if (x[p] > P[i].b && step > 0) {
-          const double t = (P[i].b - w[i]) / step;
-          if (t < alpha) alpha = t, block = i, block_state = kAtHigh;
-        }
-      }
-      for (Eigen::Index p = 0; p < n; ++p) w[F[p]] += alpha * (x[p] - w[F[p]]);
-      if (block >= 0) {
-        w[block] = block_state == kAtLow ? P[block].a : P[block].b;
-        state[block] = block_state;
-        continue;
-      }
-      for (Eigen::Index i : F) w[i] = std::min(std::max(w[i], P[i].a), P[i].b);
-    }
-    // At the minimiser for this working set: release the fixed variable whose
-    // multiplier is most wrong, or stop.
-    const Eigen::VectorXd grad = H_ * w - g;  // smooth part of the gradient
-    Eigen::Index best = -1;
-    // Multipliers below round-off of H w and g count as zero.
-    double worst = 1e-11 * (gscale + hscale * (1 + w.cwiseAbs().maxCoeff()));
-    int best_sign = 0;
-    for (Eigen::Index i = 0; i < K; ++i) {
-      if (state[i] == kFree) continue;
-      const Piece& p = P[i];
-      const double along = grad[i] + c * p.sign;  // derivative within the piece
-      const bool roomy = p.a < p.b;
-      double v = 0;
-      int s = p.sign;
-      if (state[i] == kAtLow) {
-        if (roomy && -along > v) v = -along;
-        if (p.a == 0 && p.sign > 0 && lo_[i] < 0 && grad[i] - c > v) v = grad[i] - c, s = -1;
-      } else {
-        if (roomy && along > v) v = along;
-        if (p.b == 0 && p.sign < 0 && hi_[i] > 0 && -(grad[i] + c) > v) v = -(grad[i] + c), s = +1;
-      }
-      if (v > worst) worst = v, best = i, best_sign = s;
-    }
-    if (best < 0) break;
-    P[best] = piece(lo_[best], hi_[best], best_sign, c > 0);
-    state[best] = kFree;
+    // A step that stops at a bound fixes that variable: solve the new working set.
+    if (set.collect_free() && set.step_to_free_minimiser()) continue;
+    // At the minimiser for this working set: release a variable, or stop.
+    if (!set.release_worst_fixed()) break;
   }
+  return finish(fit, set.w, Btd, dtd, wp);
+}
+
+BlendshapeFit BlendshapeSolver::finish(BlendshapeFit fit, const Eigen::VectorXd& w, const Eigen::VectorXd& Btd,
+                                       double dtd, const Eigen::VectorXd& wp) const {
   fit.weights = w;
   const double quad = w.dot(BtB_ * w) - 2 * w.dot(Btd) + dtd;
   fit.residual = std::sqrt(std::max(quad, 0.0));

@@ -21,7 +21,7 @@ double SparseDeltas<T>::density() const {
 }
 
 template <typename T>
-void SparseDeltas<T>::add(const Eigen::Ref<const ShapeRows<T>>& base, const Eigen::Ref<const ShapeRows<T>>& target,
+void SparseDeltas<T>::add(const Eigen::Ref<const Rows3<T>>& base, const Eigen::Ref<const Rows3<T>>& target,
                           T threshold, const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights) {
   const std::string who = "SparseDeltas.add: ";
   require(base.rows() == vertex_count_ && target.rows() == vertex_count_,
@@ -36,7 +36,7 @@ void SparseDeltas<T>::add(const Eigen::Ref<const ShapeRows<T>>& base, const Eige
 }
 
 template <typename T>
-void SparseDeltas<T>::add_deltas(const Eigen::Ref<const ShapeRows<T>>& deltas, T threshold) {
+void SparseDeltas<T>::add_deltas(const Eigen::Ref<const Rows3<T>>& deltas, T threshold) {
   require(deltas.rows() == vertex_count_, "SparseDeltas.add_deltas: expected " + std::to_string(vertex_count_) +
                                               " rows, got " + std::to_string(deltas.rows()));
   require(deltas.allFinite(), "SparseDeltas.add_deltas: contains NaN or infinite values");
@@ -67,9 +67,9 @@ void SparseDeltas<T>::append(const T* base, Eigen::Index bs, const T* target, Ei
 }
 
 template <typename T>
-ShapeRows<T> SparseDeltas<T>::dense(int i) const {
+Rows3<T> SparseDeltas<T>::dense(int i) const {
   require(i >= 0 && i < count(), "SparseDeltas.dense: target " + std::to_string(i) + " out of range");
-  ShapeRows<T> D = ShapeRows<T>::Zero(vertex_count_, 3);
+  Rows3<T> D = Rows3<T>::Zero(vertex_count_, 3);
   for (Eigen::Index e = offsets_[i]; e < offsets_[i + 1]; ++e)
     for (int c = 0; c < 3; ++c) D(indices_[e], c) = deltas_[3 * e + c];
   return D;

@@ -15,6 +15,7 @@
 #include "marionette/math/bernstein.h"
 #include "marionette/error.h"
 #include "marionette/parallel.h"
+#include "../first_nonfinite.h"
 
 namespace marionette {
 namespace {
@@ -35,7 +36,7 @@ struct Lattice {
 
 template <typename A>
 Lattice<A> prepare(const Eigen::Matrix4d& M, const Eigen::Array3i& points,
-                   const Eigen::Ref<const FfdRows<double>>& P, const Eigen::Vector3d& grid_min,
+                   const Eigen::Ref<const Rows3<double>>& P, const Eigen::Vector3d& grid_min,
                    const Eigen::Vector3d& grid_max, FfdOutside outside, double falloff) {
   Lattice<A> L;
   const Eigen::Matrix3d lin = M.topLeftCorner<3, 3>();
@@ -89,25 +90,37 @@ constexpr int kVecBytes = 64;
 #pragma GCC pop_options
 #endif
 
-// The widest kernel this CPU runs, capped by MARIONETTE_KERNEL_ISA ("portable"
-// or "avx2"; the tests use it to cover every path).
-template <typename A, typename T>
-auto widest_range() {
-  auto range = &portable::deform_range<A, T>;
+enum class Isa { portable, avx2, avx512 };
+
+// The kernel this CPU runs: the widest it has, capped by MARIONETTE_KERNEL_ISA
+// ("portable" or "avx2"; the tests use it to cover every path; "avx512" or unset:
+// the widest). Read on every call, so the path ffd_isa() reports is the one run.
+Isa chosen_isa() {
 #ifdef MARIONETTE_FFD_X86
   const char* cap = std::getenv("MARIONETTE_KERNEL_ISA");
   const std::string limit = cap ? cap : "";
-  if (limit == "portable") return range;
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) range = &avx2::deform_range<A, T>;
-  if (limit != "avx2" && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
-    range = &avx512::deform_range<A, T>;
+  if (limit == "portable") return Isa::portable;
+  if (!(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) return Isa::portable;
+  if (limit != "avx2" && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")) return Isa::avx512;
+  return Isa::avx2;
+#else
+  return Isa::portable;
 #endif
-  return range;
 }
 
 template <typename A, typename T>
-void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<FfdRows<T>> out) {
-  const auto range = widest_range<A, T>();
+auto range_for(Isa isa) {
+#ifdef MARIONETTE_FFD_X86
+  if (isa == Isa::avx512) return &avx512::deform_range<A, T>;
+  if (isa == Isa::avx2) return &avx2::deform_range<A, T>;
+#endif
+  (void)isa;
+  return &portable::deform_range<A, T>;
+}
+
+template <typename A, typename T>
+void run(const Lattice<A>& L, const Eigen::Ref<const Rows3<T>>& V, Eigen::Ref<Rows3<T>> out) {
+  const auto range = range_for<A, T>(chosen_isa());
   // Chunks of 512 vertices (a multiple of every step width): enough to amortise
   // the call, fine enough to balance the threads.
   constexpr Eigen::Index chunk = 512;
@@ -122,7 +135,7 @@ void run(const Lattice<A>& L, const Eigen::Ref<const FfdRows<T>>& V, Eigen::Ref<
 }
 
 void validate(Eigen::Index rows, Eigen::Index out_rows, const Eigen::Matrix4d& M,
-              const Eigen::Array3i& points, const Eigen::Ref<const FfdRows<double>>& P,
+              const Eigen::Array3i& points, const Eigen::Ref<const Rows3<double>>& P,
               const Eigen::Vector3d& grid_min, const Eigen::Vector3d& grid_max, double falloff) {
   require(out_rows == rows, "ffd: out has " + std::to_string(out_rows) + " rows, V has " +
                                 std::to_string(rows));
@@ -149,7 +162,7 @@ void validate(Eigen::Index rows, Eigen::Index out_rows, const Eigen::Matrix4d& M
 // In-place (same rows) is fine, as each step reads its rows before writing them;
 // any other overlap would read rows already overwritten.
 template <typename T>
-void require_no_partial_overlap(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Ref<FfdRows<T>>& out) {
+void require_no_partial_overlap(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<Rows3<T>>& out) {
   if (V.rows() == 0 || (V.data() == out.data() && V.outerStride() == out.outerStride())) return;
   const auto begin = [](const T* p) { return reinterpret_cast<std::uintptr_t>(p); };
   const auto end = [&](const T* p, Eigen::Index stride) {
@@ -163,12 +176,14 @@ void require_no_partial_overlap(const Eigen::Ref<const FfdRows<T>>& V, const Eig
 }  // namespace
 
 template <typename T>
-void ffd(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Matrix4d& M,
-         const Eigen::Array3i& points, const Eigen::Ref<const FfdRows<double>>& P,
+void ffd(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Matrix4d& M,
+         const Eigen::Array3i& points, const Eigen::Ref<const Rows3<double>>& P,
          const Eigen::Vector3d& grid_min, const Eigen::Vector3d& grid_max, FfdOutside outside,
-         double falloff, Eigen::Ref<FfdRows<T>> out) {
+         double falloff, Eigen::Ref<Rows3<T>> out) {
   validate(V.rows(), out.rows(), M, points, P, grid_min, grid_max, falloff);
   require_no_partial_overlap<T>(V, out);
+  // Before any row is written, so a bad V leaves out (which may be V) untouched.
+  detail::require_finite_rows(V, "ffd", "V");
   // float32 accumulation is accurate enough for low degrees and twice as wide in SIMD.
   if constexpr (std::is_same_v<T, float>) {
     if (points.maxCoeff() <= 8) {
@@ -179,13 +194,21 @@ void ffd(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Matrix4d& M,
   run(prepare<double>(M, points, P, grid_min, grid_max, outside, falloff), V, out);
 }
 
-template void ffd<float>(const Eigen::Ref<const FfdRows<float>>&, const Eigen::Matrix4d&,
-                         const Eigen::Array3i&, const Eigen::Ref<const FfdRows<double>>&,
+const char* ffd_isa() {
+  switch (chosen_isa()) {
+    case Isa::avx512: return "avx512";
+    case Isa::avx2: return "avx2";
+    default: return "portable";
+  }
+}
+
+template void ffd<float>(const Eigen::Ref<const Rows3<float>>&, const Eigen::Matrix4d&,
+                         const Eigen::Array3i&, const Eigen::Ref<const Rows3<double>>&,
                          const Eigen::Vector3d&, const Eigen::Vector3d&, FfdOutside, double,
-                         Eigen::Ref<FfdRows<float>>);
-template void ffd<double>(const Eigen::Ref<const FfdRows<double>>&, const Eigen::Matrix4d&,
-                          const Eigen::Array3i&, const Eigen::Ref<const FfdRows<double>>&,
+                         Eigen::Ref<Rows3<float>>);
+template void ffd<double>(const Eigen::Ref<const Rows3<double>>&, const Eigen::Matrix4d&,
+                          const Eigen::Array3i&, const Eigen::Ref<const Rows3<double>>&,
                           const Eigen::Vector3d&, const Eigen::Vector3d&, FfdOutside, double,
-                          Eigen::Ref<FfdRows<double>>);
+                          Eigen::Ref<Rows3<double>>);
 
 }  // namespace marionette

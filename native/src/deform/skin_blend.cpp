@@ -8,10 +8,10 @@
 namespace marionette {
 
 template <typename T>
-void skin_blend(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows<T>>& N,
+void skin_blend(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const Rows3<T>>& N,
                 const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W,
-                const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& b, Eigen::Ref<SkinRows<T>> U,
-                Eigen::Ref<SkinRows<T>> NU) {
+                const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& b, Eigen::Ref<Rows3<T>> U,
+                Eigen::Ref<Rows3<T>> NU) {
   using namespace skin_detail;
   require(b.size() == V.rows(), "skin_blend: b has " + std::to_string(b.size()) + " entries, V has " +
                                     std::to_string(V.rows()) + " rows");
@@ -20,13 +20,13 @@ void skin_blend(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const S
   skin<T>(kBlend, bones_from_matrices<T>(M, kBlend, "skin_blend"), "skin_blend", V, N, W, b.data(), U, NU);
 }
 
-template void skin_blend<float>(const Eigen::Ref<const SkinRows<float>>&, const Eigen::Ref<const SkinRows<float>>&,
+template void skin_blend<float>(const Eigen::Ref<const Rows3<float>>&, const Eigen::Ref<const Rows3<float>>&,
                                 const Eigen::Ref<const SkinTransforms>&, const SkinInfluences&,
                                 const Eigen::Ref<const Eigen::Matrix<float, Eigen::Dynamic, 1>>&,
-                                Eigen::Ref<SkinRows<float>>, Eigen::Ref<SkinRows<float>>);
-template void skin_blend<double>(const Eigen::Ref<const SkinRows<double>>&, const Eigen::Ref<const SkinRows<double>>&,
+                                Eigen::Ref<Rows3<float>>, Eigen::Ref<Rows3<float>>);
+template void skin_blend<double>(const Eigen::Ref<const Rows3<double>>&, const Eigen::Ref<const Rows3<double>>&,
                                  const Eigen::Ref<const SkinTransforms>&, const SkinInfluences&,
                                  const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 1>>&,
-                                 Eigen::Ref<SkinRows<double>>, Eigen::Ref<SkinRows<double>>);
+                                 Eigen::Ref<Rows3<double>>, Eigen::Ref<Rows3<double>>);
 
 }  // namespace marionette

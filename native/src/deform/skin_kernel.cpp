@@ -9,6 +9,7 @@
 
 #include "marionette/error.h"
 #include "marionette/parallel.h"
+#include "../first_nonfinite.h"
 #include "marionette/math/quaternion.h"
 #include "marionette/math/rotation_types.h"
 
@@ -177,15 +178,6 @@ void run(const Bones<T>& B, const SkinInfluences& W, const Io<T>& io, Eigen::Ind
   parallel_chunks(n, kDeformParallelMin, [&](Eigen::Index a, Eigen::Index b) { range(B, W, io, a, b); }, kChunk);
 }
 
-template <typename T>
-bool all_finite(const Eigen::Ref<const SkinRows<T>>& X) {
-  std::atomic<bool> ok{true};
-  parallel_chunks(X.rows(), kDeformParallelMin, [&](Eigen::Index a, Eigen::Index b) {
-    if (ok.load(std::memory_order_relaxed) && !X.middleRows(a, b - a).allFinite()) ok.store(false);
-  }, 16 * kChunk);
-  return ok.load();
-}
-
 // Rows [data, data + (rows - 1) stride + 3) of a #rows by 3 array, as addresses.
 struct Span {
   std::uintptr_t begin, end;
@@ -261,9 +253,9 @@ Bones<T> bones_from_dual_quaternions(const Eigen::Ref<const DualQuatRows>& Q, co
 }
 
 template <typename T>
-void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<const SkinRows<T>>& V,
-          const Eigen::Ref<const SkinRows<T>>& N, const SkinInfluences& W, const T* b, Eigen::Ref<SkinRows<T>> U,
-          Eigen::Ref<SkinRows<T>> NU) {
+void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<const Rows3<T>>& V,
+          const Eigen::Ref<const Rows3<T>>& N, const SkinInfluences& W, const T* b, Eigen::Ref<Rows3<T>> U,
+          Eigen::Ref<Rows3<T>> NU) {
   const std::string w(who);
   const Eigen::Index n = V.rows();
   require(n == W.vertex_count(), w + ": V has " + std::to_string(n) + " rows but the influences are for " +
@@ -275,8 +267,8 @@ void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<co
   require(N.rows() == 0 || N.rows() == n,
           w + ": N has " + std::to_string(N.rows()) + " rows, expected 0 or " + std::to_string(n));
   require(NU.rows() == N.rows(), w + ": NU has " + std::to_string(NU.rows()) + " rows, N has " + std::to_string(N.rows()));
-  require(all_finite<T>(V), w + ": V contains NaN or infinite values");
-  require(all_finite<T>(N), w + ": N contains NaN or infinite values");
+  detail::require_finite_rows(V, w, "V");
+  detail::require_finite_rows(N, w, "N");
   const Span v = span_of(V), nn = span_of(N), u = span_of(U), nu = span_of(NU);
   require(same(u, v) || disjoint(u, v), w + ": U overlaps V without being V itself");
   require(same(nu, nn) || disjoint(nu, nn), w + ": NU overlaps N without being N itself");
@@ -293,9 +285,9 @@ void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<co
   template Bones<T> bones_from_matrices<T>(const Eigen::Ref<const SkinTransforms>&, Mode, const char*);             \
   template Bones<T> bones_from_dual_quaternions<T>(const Eigen::Ref<const DualQuatRows>&,                          \
                                                    const Eigen::Ref<const StretchRows>&, const char*);             \
-  template void skin<T>(Mode, const Bones<T>&, const char*, const Eigen::Ref<const SkinRows<T>>&,                  \
-                        const Eigen::Ref<const SkinRows<T>>&, const SkinInfluences&, const T*,                     \
-                        Eigen::Ref<SkinRows<T>>, Eigen::Ref<SkinRows<T>>);
+  template void skin<T>(Mode, const Bones<T>&, const char*, const Eigen::Ref<const Rows3<T>>&,                  \
+                        const Eigen::Ref<const Rows3<T>>&, const SkinInfluences&, const T*,                     \
+                        Eigen::Ref<Rows3<T>>, Eigen::Ref<Rows3<T>>);
 MARIONETTE_SKIN_INSTANTIATE(float)
 MARIONETTE_SKIN_INSTANTIATE(double)
 #undef MARIONETTE_SKIN_INSTANTIATE

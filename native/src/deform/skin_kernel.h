@@ -40,8 +40,8 @@ Bones<T> bones_from_dual_quaternions(const Eigen::Ref<const DualQuatRows>& Q, co
 // arrays, then skin every vertex. `b` is the #V blend factors (kBlend only,
 // already checked) or null.
 template <typename T>
-void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<const SkinRows<T>>& V,
-          const Eigen::Ref<const SkinRows<T>>& N, const SkinInfluences& W, const T* b, Eigen::Ref<SkinRows<T>> U,
-          Eigen::Ref<SkinRows<T>> NU);
+void skin(Mode mode, const Bones<T>& bones, const char* who, const Eigen::Ref<const Rows3<T>>& V,
+          const Eigen::Ref<const Rows3<T>>& N, const SkinInfluences& W, const T* b, Eigen::Ref<Rows3<T>> U,
+          Eigen::Ref<Rows3<T>> NU);
 
 }  // namespace marionette::skin_detail

@@ -8,7 +8,7 @@
 namespace marionette::ik {
 
 template <typename T>
-TrajectoryResult<T> follow_trajectory(const Chain<T>& chain, const Eigen::Ref<const Points<T>>& targets,
+TrajectoryResult<T> follow_trajectory(const Chain<T>& chain, const Eigen::Ref<const Rows3<T>>& targets,
                                       const Eigen::Ref<const Vector<T>>& angles0,
                                       const TrajectoryOptions<T>& options) {
   validate_chain(chain);
@@ -60,11 +60,11 @@ TrajectoryResult<T> follow_trajectory(const Chain<T>& chain, const Eigen::Ref<co
   return out;
 }
 
-template TrajectoryResult<float> follow_trajectory<float>(const Chain<float>&, const Eigen::Ref<const Points<float>>&,
+template TrajectoryResult<float> follow_trajectory<float>(const Chain<float>&, const Eigen::Ref<const Rows3<float>>&,
                                                           const Eigen::Ref<const Vector<float>>&,
                                                           const TrajectoryOptions<float>&);
 template TrajectoryResult<double> follow_trajectory<double>(const Chain<double>&,
-                                                            const Eigen::Ref<const Points<double>>&,
+                                                            const Eigen::Ref<const Rows3<double>>&,
                                                             const Eigen::Ref<const Vector<double>>&,
                                                             const TrajectoryOptions<double>&);
 

@@ -90,7 +90,7 @@ void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>
 
 template <typename T>
 void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles,
-                        Eigen::Ref<Points<T>> positions) {
+                        Eigen::Ref<Rows3<T>> positions) {
   require_batch_shape("forward_kinematics: positions", positions.rows(), positions.cols(), chain.bones() + 1, 3);
   Pose<T> pose;
   forward_kinematics(chain, angles, pose);
@@ -100,7 +100,7 @@ void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>
 #define MARIONETTE_INSTANTIATE(T)                                                                     \
   template void forward_kinematics<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&, Pose<T>&);  \
   template void forward_kinematics<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&,             \
-                                      Eigen::Ref<Points<T>>);                                          \
+                                      Eigen::Ref<Rows3<T>>);                                          \
   template void detail::pose_chain<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&, Pose<T>&);  \
   template void detail::require_angles<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&, const char*); \
   template Vector<T> detail::start_angles<T>(const Chain<T>&, const Eigen::Ref<const Vector<T>>&);     \

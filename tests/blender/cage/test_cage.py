@@ -61,10 +61,11 @@ def ptex_offsets(mesh):
 
 
 def native_cage(native, mesh, crease_map=lambda c: c):
-    edges = [(e.vertices[0], e.vertices[1]) for e in mesh.edges if e.crease > 0]
-    values = [crease_map(e.crease) for e in mesh.edges if e.crease > 0]
-    return native.CatmullClarkCage(len(mesh.vertices), [len(p.vertices) for p in mesh.polygons],
-                                   [i for p in mesh.polygons for i in p.vertices], edges, values, keep_corners=False)
+    edges = np.array([(e.vertices[0], e.vertices[1]) for e in mesh.edges if e.crease > 0], int).reshape(-1, 2)
+    values = np.array([crease_map(e.crease) for e in mesh.edges if e.crease > 0])
+    return native.CatmullClarkCage(len(mesh.vertices), np.array([len(p.vertices) for p in mesh.polygons]),
+                                   np.array([i for p in mesh.polygons for i in p.vertices]), edges, values,
+                                   keep_corners=False)
 
 
 def bound_attr(obj, d, suffix, width):

@@ -13,8 +13,8 @@ def cube_cage():
     obj = bpy.context.active_object
     me = obj.data
     verts = np.array([v.co[:] for v in me.vertices], dtype=np.float64)
-    sizes = [len(p.vertices) for p in me.polygons]
-    faces = [i for p in me.polygons for i in p.vertices]
+    sizes = np.array([len(p.vertices) for p in me.polygons])
+    faces = np.array([i for p in me.polygons for i in p.vertices])
     return obj, verts, sizes, faces
 
 
@@ -57,4 +57,4 @@ def test_bind_deform_identity_and_bad_input(native, rng):
     with pytest.raises(native.InvalidInput):
         b.deform(verts[:7])
     with pytest.raises(ValueError):
-        native.CatmullClarkCage(len(verts), sizes, [f + 8 for f in faces])
+        native.CatmullClarkCage(len(verts), sizes, faces + 8)

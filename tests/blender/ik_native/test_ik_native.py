@@ -92,7 +92,7 @@ def test_solvers_reach_reachable_targets(native, rng, solver):
         if solver == "ccd":
             r = native.solve_ccd(chain, target, iterations=500)
         else:
-            r = native.solve_jacobian(chain, target, method=solver)
+            r = native.solve_jacobian(chain, target, options=native.JacobianOptions(method=solver))
         reached += r.converged
         # The error is what mathutils says it is.
         got = mathutils_joints(rest, lengths, r.angles)[-1]
@@ -180,7 +180,7 @@ def test_bad_input_raises_value_error(native):
     with pytest.raises(ValueError):
         native.solve_ccd(chain, [np.nan, 0, 0])
     with pytest.raises(ValueError):
-        native.solve_jacobian(chain, [1, 0, 0], method="newton")
+        native.solve_jacobian(chain, [1, 0, 0], options=native.JacobianOptions(method="newton"))
     with pytest.raises(ValueError):
         native.solve_jacobian(chain, [1, 0, 0], angles0=np.zeros((3, 3)))
     with pytest.raises(ValueError):
@@ -198,7 +198,7 @@ def test_bad_input_raises_value_error(native):
 @pytest.mark.parametrize("method", ["dls", "right_pinv", "left_pinv", "sdls"])
 def test_jacobian_solver_is_solve_jacobian_prepared(native, rng, method):
     # Reused across targets and starts, with the options set field by field: the same
-    # angles as solve_jacobian with those keywords; tuples and arrays are the same target.
+    # angles as solve_jacobian with options made from keywords; tuples and arrays are the same target.
     rest, lengths = random_rest(rng, 7)
     chain = native.IKChain(rest, lengths)
     options = native.JacobianOptions()
@@ -211,12 +211,28 @@ def test_jacobian_solver_is_solve_jacobian_prepared(native, rng, method):
         target = chain.forward(rng.uniform(-1, 1, (7, 3)))[-1]
         start = rng.uniform(-0.5, 0.5, (7, 3)) if i % 2 else None
         got = solver.solve(tuple(target.tolist()) if i % 3 else target, start)
-        want = native.solve_jacobian(chain, target, start, method=method, iterations=60, tolerance=1e-6,
-                                     rest_pull=0.2, max_target_step=0.5)
+        keywords = native.JacobianOptions(method=method, iterations=60, tolerance=1e-6, rest_pull=0.2,
+                                          max_target_step=0.5)
+        want = native.solve_jacobian(chain, target, start, options=keywords)
         np.testing.assert_array_equal(got.angles, want.angles)
         assert (got.error, got.iterations, got.converged) == (want.error, want.iterations, want.converged)
         # The error is what mathutils says it is.
         assert abs(np.linalg.norm(mathutils_joints(rest, lengths, got.angles)[-1] - target) - got.error) < TOL * 10
+
+
+def test_jacobian_options_from_keywords(native):
+    # Keywords set exactly the fields named; the rest keep the defaults of JacobianOptions().
+    default, made = native.JacobianOptions(), native.JacobianOptions(method="sdls", damping=0.25, rest_angles=np.ones((2, 3)))
+    assert (made.method, made.damping) == ("sdls", 0.25)
+    np.testing.assert_array_equal(made.rest_angles, np.ones((2, 3)))
+    for name in ("iterations", "tolerance", "adaptive_damping", "error_damping", "singular_region", "rcond",
+                 "max_step_angle", "max_target_step", "rest_pull", "rest_tolerance", "orientation_weight",
+                 "orientation_tolerance", "sdls_max_angle"):
+        assert getattr(made, name) == getattr(default, name), name
+    with pytest.raises(TypeError):
+        native.JacobianOptions(iteration=10)                 # a misspelt field is not ignored
+    with pytest.raises(ValueError):
+        native.JacobianOptions(method="newton")
 
 
 def test_jacobian_solver_bad_input(native):

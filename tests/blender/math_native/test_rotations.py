@@ -414,6 +414,21 @@ def test_out_writes_into_the_callers_array(native, rng):
         native.quat_multiply(q[0], q, out=q)
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_fortran_ordered_and_strided_input_give_the_right_result(native, rng, dtype):
+    # Copied once to C order (the binding contract): the result is that of the C-ordered
+    # array, and SciPy's rotation of it.
+    e = rng.uniform(-3, 3, (50, 3)).astype(dtype)
+    fortran, strided = np.asfortranarray(e), np.repeat(e, 2, axis=0)[::2]
+    assert not fortran.flags.c_contiguous and not strided.flags.c_contiguous
+    want = native.euler_to_matrix(e, "ZXY")
+    for given in (fortran, strided):
+        got = native.euler_to_matrix(given, "ZXY")
+        assert got.dtype == dtype
+        np.testing.assert_array_equal(got, want)
+    assert_close(want, scipy_from_euler(e, "ZXY").as_matrix(), TOL32 if dtype == np.float32 else 1e-12, "scipy")
+
+
 def test_bad_input_raises_value_error(native):
     R = np.eye(3)
     cases = [

@@ -31,8 +31,8 @@ TYPED_TEST_SUITE(Mix, Scalars);
 
 template <typename T>
 struct Problem {
-  ShapeRows<T> base;
-  std::vector<ShapeRows<T>> targets;
+  Rows3<T> base;
+  std::vector<Rows3<T>> targets;
   SparseDeltas<T> deltas;
   Vec<T> weights;
 };
@@ -60,7 +60,7 @@ Eigen::Matrix<long double, Eigen::Dynamic, 3> dense_mix(const Problem<T>& p) {
 }
 
 template <typename T>
-double max_diff(const ShapeRows<T>& a, const Eigen::Matrix<long double, Eigen::Dynamic, 3>& b) {
+double max_diff(const Rows3<T>& a, const Eigen::Matrix<long double, Eigen::Dynamic, 3>& b) {
   return double((a.template cast<long double>() - b).cwiseAbs().maxCoeff());
 }
 
@@ -70,7 +70,7 @@ TYPED_TEST(Mix, EqualsDenseFormula) {
   for (Eigen::Index n : {1, 100, 8191, 8193, 40000}) {
     for (double fraction : {0.02, 0.3, 1.0}) {
       const Problem<T> p = problem<T>(gen, n, 12, fraction);
-      ShapeRows<T> out(n, 3);
+      Rows3<T> out(n, 3);
       blendshape_mix<T>(p.base, p.deltas, p.weights, out);
       EXPECT_LE(max_diff(out, dense_mix(p)), this->tol()) << n << " " << fraction;
     }
@@ -81,9 +81,9 @@ TYPED_TEST(Mix, InPlaceEqualsOutOfPlace) {
   using T = TypeParam;
   std::mt19937 gen(12);
   const Problem<T> p = problem<T>(gen, 50000, 8, 0.1);
-  ShapeRows<T> out(p.base.rows(), 3);
+  Rows3<T> out(p.base.rows(), 3);
   blendshape_mix<T>(p.base, p.deltas, p.weights, out);
-  ShapeRows<T> inplace = p.base;
+  Rows3<T> inplace = p.base;
   blendshape_mix<T>(inplace, p.deltas, p.weights, inplace);
   EXPECT_EQ(inplace, out);
 }
@@ -92,7 +92,7 @@ TYPED_TEST(Mix, ZeroWeightsGiveBaseAndUnitWeightGivesTarget) {
   using T = TypeParam;
   std::mt19937 gen(13);
   Problem<T> p = problem<T>(gen, 3000, 6, 0.4);
-  ShapeRows<T> out(3000, 3);
+  Rows3<T> out(3000, 3);
   blendshape_mix<T>(p.base, p.deltas, Vec<T>::Zero(6), out);
   EXPECT_EQ(out, p.base);
   for (int i = 0; i < 6; ++i) {
@@ -116,7 +116,7 @@ TYPED_TEST(Mix, NormalsAreTheNormalisedDenseBlend) {
       D.add(p.base, t, T(0));
     }
     p.weights = p.weights.cwiseAbs() * T(0.5);  // a blend of unit normals that does not cancel
-    ShapeRows<T> out(n, 3);
+    Rows3<T> out(n, 3);
     blendshape_mix_normals<T>(p.base, D, p.weights, out);
     auto want = dense_mix(p);
     for (Eigen::Index v = 0; v < n; ++v) want.row(v) /= want.row(v).norm();
@@ -126,12 +126,12 @@ TYPED_TEST(Mix, NormalsAreTheNormalisedDenseBlend) {
 
 TYPED_TEST(Mix, CancelledNormalFallsBackToBase) {
   using T = TypeParam;
-  ShapeRows<T> base(2, 3), target(2, 3);
+  Rows3<T> base(2, 3), target(2, 3);
   base << 0, 0, 1, 1, 0, 0;
   target << 0, 0, -1, 0, 1, 0;
   SparseDeltas<T> D(2);
   D.add(base, target, T(0));
-  ShapeRows<T> out(2, 3);
+  Rows3<T> out(2, 3);
   Vec<T> w(1);
   w << T(0.5);  // (0, 0, 1) and (0, 0, -1) cancel; the other row is (1, 1, 0) / sqrt 2
   blendshape_mix_normals<T>(base, D, w, out);
@@ -144,14 +144,14 @@ TYPED_TEST(Mix, BadInputThrows) {
   using T = TypeParam;
   std::mt19937 gen(15);
   Problem<T> p = problem<T>(gen, 20, 3, 0.5);
-  ShapeRows<T> out(20, 3), short_out(19, 3);
+  Rows3<T> out(20, 3), short_out(19, 3);
   EXPECT_THROW(blendshape_mix<T>(p.base, p.deltas, Vec<T>::Zero(2), out), invalid_input);
   EXPECT_THROW(blendshape_mix<T>(p.base, p.deltas, p.weights, short_out), invalid_input);
   EXPECT_THROW(blendshape_mix<T>(p.base.topRows(19), p.deltas, p.weights, short_out), invalid_input);
   Vec<T> nan = p.weights;
   nan[1] = std::numeric_limits<T>::quiet_NaN();
   EXPECT_THROW(blendshape_mix<T>(p.base, p.deltas, nan, out), invalid_input);
-  ShapeRows<T> n = p.base;
+  Rows3<T> n = p.base;
   EXPECT_THROW(blendshape_mix_normals<T>(n, p.deltas, p.weights, n), invalid_input);
 }
 

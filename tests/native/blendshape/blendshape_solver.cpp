@@ -232,7 +232,8 @@ TEST(BlendshapeSolver, BadInputThrows) {
   std::mt19937 gen(29);
   const Problem p = random_problem(gen, 10, 3);
   const VectorXd lo = VectorXd::Zero(3), hi = VectorXd::Ones(3);
-  EXPECT_THROW(BlendshapeSolver(Matrix(10, 0), VectorXd(), VectorXd()), invalid_input);
+  const Matrix empty(10, 0);
+  EXPECT_THROW(BlendshapeSolver(empty, VectorXd(), VectorXd()), invalid_input);
   EXPECT_THROW(BlendshapeSolver(p.B, lo.head(2), hi), invalid_input);
   EXPECT_THROW(BlendshapeSolver(p.B, hi, lo), invalid_input);
   EXPECT_THROW(BlendshapeSolver(p.B, lo, hi, -1), invalid_input);
@@ -250,6 +251,20 @@ TEST(BlendshapeSolver, BadInputThrows) {
   VectorXd nan = p.d;
   nan[0] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(s.solve(nan), invalid_input);
+}
+
+// B is viewed, not copied (the binding keeps its array alive): objective() reads
+// the caller's matrix itself.
+TEST(BlendshapeSolver, ViewsBInsteadOfCopyingIt) {
+  std::mt19937 gen(31);
+  Problem p = random_problem(gen, 12, 3);
+  const BlendshapeSolver s = p.solver();
+  const VectorXd w = VectorXd::Constant(3, 0.5);
+  EXPECT_NEAR(s.objective(w, p.d), (p.B * w - p.d).squaredNorm() + p.lambda * w.squaredNorm() + p.mu * w.squaredNorm() +
+                                       p.l1 * w.cwiseAbs().sum(), 1e-9);
+  p.B(0, 0) += 1.0;
+  EXPECT_NEAR(s.objective(w, p.d), (p.B * w - p.d).squaredNorm() + p.lambda * w.squaredNorm() + p.mu * w.squaredNorm() +
+                                       p.l1 * w.cwiseAbs().sum(), 1e-9);
 }
 
 }  // namespace

@@ -7,12 +7,12 @@
 
 namespace blendshape_testing {
 
-using marionette::ShapeRows;
+using marionette::Rows3;
 
 template <typename T>
-ShapeRows<T> random_rows(std::mt19937& gen, Eigen::Index n, double scale = 1.0) {
+Rows3<T> random_rows(std::mt19937& gen, Eigen::Index n, double scale = 1.0) {
   std::uniform_real_distribution<double> u(-scale, scale);
-  ShapeRows<T> R(n, 3);
+  Rows3<T> R(n, 3);
   for (Eigen::Index i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) R(i, c) = static_cast<T>(u(gen));
   return R;
@@ -20,10 +20,10 @@ ShapeRows<T> random_rows(std::mt19937& gen, Eigen::Index n, double scale = 1.0) 
 
 // `base` with a random `fraction` of its rows moved by up to `scale`.
 template <typename T>
-ShapeRows<T> moved_rows(std::mt19937& gen, const ShapeRows<T>& base, double fraction, double scale = 0.5) {
+Rows3<T> moved_rows(std::mt19937& gen, const Rows3<T>& base, double fraction, double scale = 0.5) {
   std::uniform_real_distribution<double> u(0, 1);
-  ShapeRows<T> R = base;
-  const ShapeRows<T> d = random_rows<T>(gen, base.rows(), scale);
+  Rows3<T> R = base;
+  const Rows3<T> d = random_rows<T>(gen, base.rows(), scale);
   for (Eigen::Index i = 0; i < base.rows(); ++i)
     if (u(gen) < fraction) R.row(i) += d.row(i);
   return R;

@@ -25,7 +25,7 @@ class Dqs : public KernelTest<T> {};
 TYPED_TEST_SUITE(Dqs, Scalars);
 
 template <typename T>
-SkinRows<T> run(const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
+Rows3<T> run(const Rows3<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
   return skinned<T>([](auto&&... a) { dqs<T>(a...); }, V, M, W);
 }
 
@@ -33,7 +33,7 @@ TYPED_TEST(Dqs, RestPoseIsTheIdentity) {
   using T = TypeParam;
   std::mt19937 gen(20);
   const SkinInfluences W = random_influences(gen, 500, 9, 8).build(9);
-  const SkinRows<T> V = random_points<T>(gen, 500);
+  const Rows3<T> V = random_points<T>(gen, 500);
   EXPECT_LE(max_error<T>(run<T>(V, to_rows(std::vector<Mat4>(9, Mat4::Identity())), W), V.template cast<double>()),
             this->tol());
 }
@@ -45,9 +45,9 @@ TYPED_TEST(Dqs, OneRigidMapForAllBonesIsThatMapAndEqualsLbs) {
     const Mat4 m = random_rigid(gen, 5);
     const SkinTransforms M = to_rows(std::vector<Mat4>(6, m));
     const SkinInfluences W = random_influences(gen, 300, 6, 8).build(6);
-    const SkinRows<T> V = random_points<T>(gen, 300);
-    const SkinRows<T> U = run<T>(V, M, W);
-    SkinRows<T> L(300, 3);
+    const Rows3<T> V = random_points<T>(gen, 300);
+    const Rows3<T> U = run<T>(V, M, W);
+    Rows3<T> L(300, 3);
     marionette::lbs<T>(V, M, W, L);
     EXPECT_LE(max_error<T>(U, mapped<T>(V, m)), this->tol() * 4) << trial;
     EXPECT_LE(max_error<T>(U, L.template cast<double>()), this->tol() * 4) << trial;
@@ -64,7 +64,7 @@ TYPED_TEST(Dqs, NonRigidBonesAllAlikeGiveTheirMap) {
     if (trial >= 5) m = random_rigid(gen) * m;
     if (trial >= 10) m = random_affine(gen, trial >= 17 ? 1e-6 : 0);
     const SkinInfluences W = random_influences(gen, 300, 5, 5).build(5);
-    const SkinRows<T> V = random_points<T>(gen, 300);
+    const Rows3<T> V = random_points<T>(gen, 300);
     EXPECT_LE(max_error<T>(run<T>(V, to_rows(std::vector<Mat4>(5, m)), W), mapped<T>(V, m)),
               this->tol() * 2 * (1 + m.norm()))
         << trial;
@@ -79,8 +79,8 @@ TYPED_TEST(Dqs, SingleInfluenceVerticesFollowTheirBoneExactly) {
   std::vector<std::vector<std::pair<int, float>>> rows;
   for (int v = 0; v < 400; ++v) rows.push_back({{v % 8, 0.3f}});
   const SkinInfluences W = from_rows(rows).build(8);
-  const SkinRows<T> V = random_points<T>(gen, 400);
-  const SkinRows<T> U = run<T>(V, to_rows(mats), W);
+  const Rows3<T> V = random_points<T>(gen, 400);
+  const Rows3<T> U = run<T>(V, to_rows(mats), W);
   for (int v = 0; v < 400; ++v)
     EXPECT_LE((row3<T>(U, v) - (mats[v % 8] * row3<T>(V, v).homogeneous()).template head<3>()).norm(), this->tol() * 20);
 }
@@ -98,8 +98,8 @@ TYPED_TEST(Dqs, MatchesTheQuaternionReference) {
     RawInfluences raw = random_influences(gen, 4000, bones, 8);
     raw.weights.head(30).setZero();
     const SkinInfluences W = raw.build(bones);
-    const SkinRows<T> V = random_points<T>(gen, 4000);
-    const SkinRows<T> U = run<T>(V, M, W);
+    const Rows3<T> V = random_points<T>(gen, 4000);
+    const Rows3<T> U = run<T>(V, M, W);
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
       const Eigen::Vector3d want = reference_dqs(W, M, v, row3<T>(V, v), stretch);
       ASSERT_LE((row3<T>(U, v) - want).norm(),
@@ -119,9 +119,9 @@ TYPED_TEST(Dqs, AHalfTwistKeepsTheRadiusWhereLbsCollapses) {
                      rigid(Eigen::Quaterniond(Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitX())), Eigen::Vector3d::Zero()) *
                      rigid(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-2, 0, 0));
   const SkinTransforms M = to_rows({Mat4::Identity(), twist});
-  const SkinRows<T> V = c.V.cast<T>();
-  const SkinRows<T> D = run<T>(V, M, W);
-  SkinRows<T> L(V.rows(), 3);
+  const Rows3<T> V = c.V.cast<T>();
+  const Rows3<T> D = run<T>(V, M, W);
+  Rows3<T> L(V.rows(), 3);
   marionette::lbs<T>(V, M, W, L);
   double dqs_worst = 0, lbs_min = 1e9;
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
@@ -144,8 +144,8 @@ TYPED_TEST(Dqs, TheSignOfEachDualQuaternionDoesNotMatter) {
     StretchRows S(6, 9);
     marionette::skin_dual_quaternions(M, Q, S);
     const SkinInfluences W = random_influences(gen, 500, 6, 6).build(6);
-    const SkinRows<T> V = random_points<T>(gen, 500), N = random_normals<T>(gen, 500);
-    SkinRows<T> U(500, 3), NU(500, 3), U2(500, 3), NU2(500, 3);
+    const Rows3<T> V = random_points<T>(gen, 500), N = random_normals<T>(gen, 500);
+    Rows3<T> U(500, 3), NU(500, 3), U2(500, 3), NU2(500, 3);
     dqs<T>(V, N, M, W, U, NU);
     dqs<T>(V, N, Q, S, W, U2, NU2);
     EXPECT_EQ(U, U2);  // the matrix form is the dual quaternion form
@@ -161,7 +161,7 @@ TYPED_TEST(Dqs, TheSignOfEachDualQuaternionDoesNotMatter) {
 TYPED_TEST(Dqs, RigidPosesKeepDistancesToASingleInfluenceBone) {
   using T = TypeParam;
   expect_single_bone_distances_kept<T>(
-      [](const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W, SkinRows<T>& U) { dqs<T>(V, M, W, U); }, 26,
+      [](const Rows3<T>& V, const SkinTransforms& M, const SkinInfluences& W, Rows3<T>& U) { dqs<T>(V, M, W, U); }, 26,
       this->tol() * 10);
 }
 
@@ -173,8 +173,8 @@ TYPED_TEST(Dqs, NormalsAreUnitAndRotatedForASingleBone) {
     const Mat4 m = trial % 2 ? random_rigid(gen) : random_affine(gen);
     std::vector<std::vector<std::pair<int, float>>> rows(200, {{1, 1.0f}});
     const SkinInfluences W = from_rows(rows).build(2);
-    const SkinRows<T> V = random_points<T>(gen, 200), N = random_normals<T>(gen, 200);
-    SkinRows<T> U(200, 3), NU(200, 3);
+    const Rows3<T> V = random_points<T>(gen, 200), N = random_normals<T>(gen, 200);
+    Rows3<T> U(200, 3), NU(200, 3);
     dqs<T>(V, N, to_rows({random_rigid(gen), m}), W, U, NU);
     const Eigen::Matrix3d inv_t = m.topLeftCorner<3, 3>().inverse().transpose();
     for (Eigen::Index v = 0; v < 200; ++v) {
@@ -193,7 +193,7 @@ TYPED_TEST(Dqs, RejectsBadInput) {
   StretchRows S(2, 9);
   marionette::skin_dual_quaternions(M, Q, S);
   const SkinInfluences W = random_influences(gen, 10, 2, 2).build(2);
-  SkinRows<T> V = random_points<T>(gen, 10), N = random_normals<T>(gen, 10), U(10, 3), NU(10, 3);
+  Rows3<T> V = random_points<T>(gen, 10), N = random_normals<T>(gen, 10), U(10, 3), NU(10, 3);
   EXPECT_NO_THROW(dqs<T>(V, N, Q, S, W, U, NU));
   EXPECT_NO_THROW(dqs<T>(V, N, Q, S.topRows(0), W, U, NU));  // no stretch: all rigid
   EXPECT_THROW(dqs<T>(V, N, Q.topRows(1), S.topRows(1), W, U, NU), invalid_input);  // #B differs
@@ -213,7 +213,7 @@ TYPED_TEST(Dqs, RejectsBadInput) {
   SkinTransforms badM = M;
   badM(0, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(dqs<T>(V, badM, W, U), invalid_input);
-  SkinRows<T> badV = V;
+  Rows3<T> badV = V;
   badV(3, 0) = std::numeric_limits<T>::quiet_NaN();
   EXPECT_THROW(dqs<T>(badV, M, W, U), invalid_input);
   EXPECT_THROW(dqs<T>(V, M, W, U.topRows(3)), invalid_input);

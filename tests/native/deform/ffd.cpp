@@ -10,7 +10,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -21,7 +26,7 @@
 namespace {
 
 using marionette::FfdOutside;
-using marionette::FfdRows;
+using marionette::Rows3;
 using LD = long double;
 using Vec3L = Eigen::Matrix<LD, 3, 1>;
 using Mat4L = Eigen::Matrix<LD, 4, 4>;
@@ -33,7 +38,7 @@ struct Lattice {
   Eigen::Matrix4d M;  // mesh -> lattice local
   Eigen::Array3i points;
   Eigen::Vector3d lo, hi;
-  FfdRows<double> P;
+  Rows3<double> P;
   Eigen::Vector3d extent() const { return hi - lo; }
 };
 
@@ -74,9 +79,9 @@ Lattice make_lattice(std::mt19937& gen, Eigen::Array3i points, double jitter) {
 }
 
 // Mesh-space vertices at random normalised box coordinates in [a, b]^3.
-FfdRows<double> vertices(std::mt19937& gen, const Lattice& L, int n, double a, double b) {
+Rows3<double> vertices(std::mt19937& gen, const Lattice& L, int n, double a, double b) {
   const Eigen::Matrix4d inv = L.M.inverse();
-  FfdRows<double> V(n, 3);
+  Rows3<double> V(n, 3);
   for (int r = 0; r < n; ++r) {
     const Eigen::Vector3d x(uniform(gen, a, b), uniform(gen, a, b), uniform(gen, a, b));
     const Eigen::Vector3d q = L.lo + x.cwiseProduct(L.extent());
@@ -121,31 +126,62 @@ Eigen::Vector3d reference(const Lattice& L, const Eigen::Vector3d& v, FfdOutside
 }
 
 template <typename T>
-FfdRows<double> deform(const Lattice& L, const FfdRows<double>& V, FfdOutside mode, double falloff) {
-  const FfdRows<T> Vt = V.cast<T>();
-  FfdRows<T> out(V.rows(), 3);
+Rows3<double> deform(const Lattice& L, const Rows3<double>& V, FfdOutside mode, double falloff) {
+  const Rows3<T> Vt = V.cast<T>();
+  Rows3<T> out(V.rows(), 3);
   marionette::ffd<T>(Vt, L.M, L.points, L.P, L.lo, L.hi, mode, falloff, out);
   return out.template cast<double>();
 }
 
+// The widest path this CPU has, from the kernel's own /proc/cpuinfo flags (not
+// from the compiler's builtins the kernel dispatches with).
+std::string widest_cpu_path() {
+  std::ifstream info("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(info, line)) {
+    if (line.rfind("flags", 0) != 0) continue;
+    std::istringstream words(line.substr(line.find(':') + 1));
+    std::set<std::string> flags{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    const bool avx2 = flags.count("avx2") && flags.count("fma");
+    if (avx2 && flags.count("avx512f") && flags.count("avx512vl")) return "avx512";
+    return avx2 ? "avx2" : "portable";
+  }
+  return "portable";
+}
+
 // Run `body` on every kernel path: the widest the CPU has (AVX-512 where present),
-// AVX2 and the baseline.
+// AVX2 and the baseline, checking each time that the path asked for is the one
+// that runs (ffd_isa() is what ffd() dispatches on).
 void on_every_path(const std::function<void(const char*)>& body) {
+  const std::string widest = widest_cpu_path();
   unsetenv("MARIONETTE_KERNEL_ISA");
+  ASSERT_EQ(marionette::ffd_isa(), widest) << "the widest path of this CPU did not run";
   body("widest path");
   setenv("MARIONETTE_KERNEL_ISA", "avx2", 1);
+  ASSERT_EQ(marionette::ffd_isa(), std::string(widest == "portable" ? "portable" : "avx2"));
   body("avx2 path");
   setenv("MARIONETTE_KERNEL_ISA", "portable", 1);
+  ASSERT_STREQ(marionette::ffd_isa(), "portable");
   body("baseline path");
   unsetenv("MARIONETTE_KERNEL_ISA");
 }
 
+TEST(ffd, reports_the_kernel_path_that_runs) {
+  const std::string widest = widest_cpu_path();
+  std::printf("ffd kernel path on this CPU: %s (widest it has: %s)\n", marionette::ffd_isa(), widest.c_str());
+  RecordProperty("ffd_isa", marionette::ffd_isa());
+  setenv("MARIONETTE_KERNEL_ISA", "avx512", 1);  // asking for AVX-512 gets it where the CPU has it
+  EXPECT_EQ(marionette::ffd_isa(), widest);
+  unsetenv("MARIONETTE_KERNEL_ISA");
+  EXPECT_EQ(marionette::ffd_isa(), widest);
+}
+
 // Compare with the reference on the input rounded to T; tol is relative to 1 + |expected|.
 template <typename T>
-void expect_reference(const Lattice& L, const FfdRows<double>& V, FfdOutside mode, double falloff,
+void expect_reference(const Lattice& L, const Rows3<double>& V, FfdOutside mode, double falloff,
                       double tol, const std::string& what) {
-  const FfdRows<double> Vt = V.cast<T>().template cast<double>();
-  const FfdRows<double> got = deform<T>(L, Vt, mode, falloff);
+  const Rows3<double> Vt = V.cast<T>().template cast<double>();
+  const Rows3<double> got = deform<T>(L, Vt, mode, falloff);
   for (Eigen::Index r = 0; r < V.rows(); ++r) {
     const Eigen::Vector3d want = reference(L, Vt.row(r).transpose(), mode, falloff);
     ASSERT_LE((got.row(r).transpose() - want).cwiseAbs().maxCoeff(), tol * (1 + want.cwiseAbs().maxCoeff()))
@@ -162,7 +198,7 @@ TEST(ffd, unmoved_lattice_is_identity) {
     res.push_back(r);
   for (const auto& points : res) {
     const Lattice L = make_lattice(gen, points, 0.0);
-    const FfdRows<double> V = vertices(gen, L, points.prod() > 10000 ? 40 : 300, -0.5, 1.5);
+    const Rows3<double> V = vertices(gen, L, points.prod() > 10000 ? 40 : 300, -0.5, 1.5);
     for (FfdOutside mode : kModes)
       for (double falloff : {0.0, 0.3}) {
         EXPECT_LE((deform<double>(L, V, mode, falloff) - V).cwiseAbs().maxCoeff(), 1e-12);
@@ -182,8 +218,8 @@ TEST(ffd, affine_lattice_moves_inside_vertices_affinely) {
     const Eigen::Matrix4d S = random_affine(gen), T = L.M * S * L.M.inverse();
     for (Eigen::Index p = 0; p < L.P.rows(); ++p)
       L.P.row(p) = (T * L.P.row(p).transpose().homogeneous()).head<3>().transpose();
-    const FfdRows<double> V = vertices(gen, L, 200, 0.0, 1.0);
-    FfdRows<double> want(V.rows(), 3);
+    const Rows3<double> V = vertices(gen, L, 200, 0.0, 1.0);
+    Rows3<double> want(V.rows(), 3);
     for (Eigen::Index r = 0; r < V.rows(); ++r)
       want.row(r) = (S * V.row(r).transpose().homogeneous()).head<3>().transpose();
     on_every_path([&](const char* path) {
@@ -203,7 +239,7 @@ TEST(ffd, corner_vertices_follow_corner_points) {
   for (auto points : {Eigen::Array3i(2, 2, 2), Eigen::Array3i(4, 5, 3), Eigen::Array3i(12, 12, 12)}) {
     const Lattice L = make_lattice(gen, points, 0.4);
     const Eigen::Matrix4d inv = L.M.inverse();
-    FfdRows<double> V(8, 3), want(8, 3);
+    Rows3<double> V(8, 3), want(8, 3);
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Array3i ijk((corner & 1) * (points[0] - 1), (corner >> 1 & 1) * (points[1] - 1),
                                (corner >> 2 & 1) * (points[2] - 1));
@@ -227,7 +263,7 @@ TEST(ffd, matches_long_double_reference_inside) {
                         Eigen::Array3i(8, 8, 8), Eigen::Array3i(3, 5, 2), Eigen::Array3i(9, 9, 9),
                         Eigen::Array3i(17, 4, 6)}) {
       const Lattice L = make_lattice(gen, points, 0.3);
-      const FfdRows<double> V = vertices(gen, L, 50, 0.0, 1.0);
+      const Rows3<double> V = vertices(gen, L, 50, 0.0, 1.0);
       expect_reference<double>(L, V, FfdOutside::clamped, 0.0, 1e-12, path);
       expect_reference<float>(L, V, FfdOutside::clamped, 0.0, 2e-5, path);
     }
@@ -242,7 +278,7 @@ TEST(ffd, high_degree_stays_accurate) {
     for (auto points : {Eigen::Array3i(41, 3, 2), Eigen::Array3i(2, 50, 4), Eigen::Array3i(3, 2, 64),
                         Eigen::Array3i(64, 64, 2), Eigen::Array3i(41, 41, 41)}) {
       const Lattice L = make_lattice(gen, points, 0.5);
-      const FfdRows<double> V = vertices(gen, L, points.prod() > 5000 ? 12 : 40, 0.0, 1.0);
+      const Rows3<double> V = vertices(gen, L, points.prod() > 5000 ? 12 : 40, 0.0, 1.0);
       expect_reference<double>(L, V, FfdOutside::unaffected, 0.0, 1e-12, path);
       expect_reference<float>(L, V, FfdOutside::unaffected, 0.0, 2e-6, path);
     }
@@ -256,7 +292,7 @@ TEST(ffd, outside_modes_and_falloff_match_reference) {
                         Eigen::Array3i(4, 4, 4)}) {
       const Lattice L = make_lattice(gen, points, 0.3);
       // Vertices well inside or well outside: the reference's inside test is exact.
-      FfdRows<double> V = vertices(gen, L, 400, -0.6, 1.6);
+      Rows3<double> V = vertices(gen, L, 400, -0.6, 1.6);
       for (FfdOutside mode : kModes)
         for (double falloff : {0.0, 0.25, 1.5}) {
           expect_reference<double>(L, V, mode, falloff, 1e-11, path);
@@ -269,7 +305,7 @@ TEST(ffd, outside_modes_and_falloff_match_reference) {
 TEST(ffd, unaffected_leaves_outside_vertices_exactly_at_rest) {
   std::mt19937 gen(7);
   const Lattice L = make_lattice(gen, Eigen::Array3i(3, 4, 2), 0.4);
-  const FfdRows<double> V = vertices(gen, L, 200, 1.01, 3.0);
+  const Rows3<double> V = vertices(gen, L, 200, 1.01, 3.0);
   EXPECT_EQ(deform<double>(L, V, FfdOutside::unaffected, 0.0), V);
   EXPECT_EQ(deform<double>(L, V, FfdOutside::unaffected, 5.0), V);  // falloff ignored
   EXPECT_GT((deform<double>(L, V, FfdOutside::clamped, 0.0) - V).cwiseAbs().maxCoeff(), 1e-3);
@@ -291,7 +327,7 @@ TEST(ffd, falloff_profile_is_smoothstep_of_distance) {
     const double t = std::min(r / falloff, 1.0), f = 1 - t * t * (3 - 2 * t);
     for (const Eigen::Vector3d& q : {Eigen::Vector3d(face + Eigen::Vector3d(r, 0, 0)),
                                      Eigen::Vector3d(L.hi + Eigen::Vector3d::Constant(r / std::sqrt(3.0)))}) {
-      FfdRows<double> V(1, 3);
+      Rows3<double> V(1, 3);
       V.row(0) = (inv * q.homogeneous()).head<3>().transpose();
       for (FfdOutside mode : {FfdOutside::clamped, FfdOutside::extrapolated}) {
         const Eigen::Vector3d got = deform<double>(L, V, mode, falloff).row(0).transpose();
@@ -308,7 +344,7 @@ TEST(ffd, continuous_across_the_box_faces) {
   for (int axis = 0; axis < 3; ++axis)
     for (double side : {0.0, 1.0}) {
       Eigen::Vector3d x(uniform(gen, 0.1, 0.9), uniform(gen, 0.1, 0.9), uniform(gen, 0.1, 0.9));
-      FfdRows<double> V(2, 3);
+      Rows3<double> V(2, 3);
       for (int r = 0; r < 2; ++r) {
         x[axis] = side + (r ? 1e-9 : -1e-9) * (side ? 1 : -1);  // just inside, just outside
         const Eigen::Vector3d q = L.lo + x.cwiseProduct(L.extent());
@@ -316,7 +352,7 @@ TEST(ffd, continuous_across_the_box_faces) {
       }
       for (FfdOutside mode : {FfdOutside::clamped, FfdOutside::extrapolated})
         for (double falloff : {0.0, 0.5}) {
-          const FfdRows<double> out = deform<double>(L, V, mode, falloff);
+          const Rows3<double> out = deform<double>(L, V, mode, falloff);
           EXPECT_LE((out.row(0) - out.row(1)).norm(), 1e-7) << axis << " " << side;
         }
     }
@@ -326,11 +362,11 @@ TEST(ffd, any_length_strided_and_in_place) {
   std::mt19937 gen(10);
   const Lattice L = make_lattice(gen, Eigen::Array3i(3, 4, 5), 0.3);
   for (int n : {0, 1, 7, 15, 16, 17, 513, 1500}) {
-    const FfdRows<double> V = vertices(gen, L, n, -0.3, 1.3);
-    const FfdRows<double> want = deform<double>(L, V, FfdOutside::clamped, 0.2);
+    const Rows3<double> V = vertices(gen, L, n, -0.3, 1.3);
+    const Rows3<double> want = deform<double>(L, V, FfdOutside::clamped, 0.2);
     for (Eigen::Index r = 0; r < n; r += 97)
       EXPECT_LE((want.row(r).transpose() - reference(L, V.row(r).transpose(), FfdOutside::clamped, 0.2)).norm(), 1e-11);
-    FfdRows<double> in_place = V;
+    Rows3<double> in_place = V;
     marionette::ffd<double>(in_place, L.M, L.points, L.P, L.lo, L.hi, FfdOutside::clamped, 0.2, in_place);
     EXPECT_EQ(in_place, want) << n;
     // Rows with a stride of 5 (a view into a wider array), in and out.
@@ -339,7 +375,7 @@ TEST(ffd, any_length_strided_and_in_place) {
     wide_out.setZero();
     marionette::ffd<double>(wide_in.leftCols<3>(), L.M, L.points, L.P, L.lo, L.hi,
                             FfdOutside::clamped, 0.2, wide_out.leftCols<3>());
-    EXPECT_EQ(FfdRows<double>(wide_out.leftCols<3>()), want) << n;
+    EXPECT_EQ(Rows3<double>(wide_out.leftCols<3>()), want) << n;
     EXPECT_TRUE((wide_out.rightCols<2>().array() == 0).all());
   }
 }
@@ -347,11 +383,11 @@ TEST(ffd, any_length_strided_and_in_place) {
 TEST(ffd, rejects_bad_input) {
   std::mt19937 gen(11);
   const Lattice L = make_lattice(gen, Eigen::Array3i(3, 3, 3), 0.2);
-  const FfdRows<double> V = vertices(gen, L, 10, 0, 1);
-  FfdRows<double> out(10, 3);
-  auto call = [&](const FfdRows<double>& v, const Eigen::Matrix4d& M, const Eigen::Array3i& points,
-                  const FfdRows<double>& P, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                  double falloff, FfdRows<double>& o) {
+  const Rows3<double> V = vertices(gen, L, 10, 0, 1);
+  Rows3<double> out(10, 3);
+  auto call = [&](const Rows3<double>& v, const Eigen::Matrix4d& M, const Eigen::Array3i& points,
+                  const Rows3<double>& P, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                  double falloff, Rows3<double>& o) {
     marionette::ffd<double>(v, M, points, P, lo, hi, FfdOutside::clamped, falloff, o);
   };
   auto throws = [&](const std::function<void()>& f, const std::string& needle) {
@@ -363,15 +399,25 @@ TEST(ffd, rejects_bad_input) {
     }
   };
   EXPECT_NO_THROW(call(V, L.M, L.points, L.P, L.lo, L.hi, 0.0, out));
-  FfdRows<double> short_out(9, 3);
+  Rows3<double> short_out(9, 3);
   throws([&] { call(V, L.M, L.points, L.P, L.lo, L.hi, 0, short_out); }, "rows");
   throws([&] { call(V, L.M, Eigen::Array3i(3, 1, 9), L.P, L.lo, L.hi, 0, out); }, "2..64");
   throws([&] { call(V, L.M, Eigen::Array3i(65, 3, 3), L.P, L.lo, L.hi, 0, out); }, "2..64");
   throws([&] { call(V, L.M, Eigen::Array3i(3, 3, 4), L.P, L.lo, L.hi, 0, out); }, "control points");
-  FfdRows<double> bad_P = L.P;
+  Rows3<double> bad_P = L.P;
   bad_P(4, 1) = std::nan("");
   throws([&] { call(V, L.M, L.points, bad_P, L.lo, L.hi, 0, out); }, "NaN");
   throws([&] { call(V, L.M, L.points, L.P, L.hi, L.lo, 0, out); }, "grid_max");
+  // Bad V rows are found in parallel above kDeformParallelMin: the first by index is named,
+  // and out is not written.
+  for (Eigen::Index n : {Eigen::Index(10), Eigen::Index(20000)}) {
+    Rows3<double> bad_V = Rows3<double>::Zero(n, 3), big_out = Rows3<double>::Constant(n, 3, 5.0);
+    bad_V(n - 1, 0) = std::nan("");
+    bad_V(n / 2 + 1, 2) = INFINITY;
+    throws([&] { call(bad_V, L.M, L.points, L.P, L.lo, L.hi, 0, big_out); },
+           "V row " + std::to_string(n / 2 + 1) + " contains NaN");
+    EXPECT_TRUE((big_out.array() == 5.0).all());
+  }
   Eigen::Vector3d flat = L.hi;
   flat[2] = L.lo[2];
   throws([&] { call(V, L.M, L.points, L.P, L.lo, flat, 0, out); }, "grid_max");
@@ -387,7 +433,7 @@ TEST(ffd, rejects_bad_input) {
   throws([&] { call(V, M, L.points, L.P, L.lo, L.hi, 0, out); }, "matrix");
   throws([&] { call(V, L.M, L.points, L.P, L.lo, L.hi, -1.0, out); }, "falloff");
   throws([&] { call(V, L.M, L.points, L.P, L.lo, L.hi, std::nan(""), out); }, "falloff");
-  FfdRows<double> buf(11, 3);
+  Rows3<double> buf(11, 3);
   buf.topRows(10) = V;
   throws([&] {
     marionette::ffd<double>(buf.topRows(10), L.M, L.points, L.P, L.lo, L.hi, FfdOutside::clamped, 0,

@@ -21,7 +21,7 @@ class Lbs : public KernelTest<T> {};
 TYPED_TEST_SUITE(Lbs, Scalars);
 
 template <typename T>
-SkinRows<T> run(const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
+Rows3<T> run(const Rows3<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
   return skinned<T>([](auto&&... a) { lbs<T>(a...); }, V, M, W);
 }
 
@@ -29,8 +29,8 @@ TYPED_TEST(Lbs, RestPoseIsTheIdentity) {
   using T = TypeParam;
   std::mt19937 gen(10);
   const SkinInfluences W = random_influences(gen, 500, 12, 8).build(12);
-  const SkinRows<T> V = random_points<T>(gen, 500);
-  const SkinRows<T> U = run<T>(V, to_rows(std::vector<Mat4>(12, Mat4::Identity())), W);
+  const Rows3<T> V = random_points<T>(gen, 500);
+  const Rows3<T> U = run<T>(V, to_rows(std::vector<Mat4>(12, Mat4::Identity())), W);
   EXPECT_LE(max_error<T>(U, V.template cast<double>()), this->tol());
 }
 
@@ -41,8 +41,8 @@ TYPED_TEST(Lbs, OneMapForAllBonesIsThatMap) {
     // Rigid, then affine with shear and non-uniform scale, then near-singular.
     const Mat4 m = trial < 8 ? random_rigid(gen) : random_affine(gen, trial >= 16 ? 1e-6 : 0);
     const SkinInfluences W = random_influences(gen, 300, 7, 8).build(7);
-    const SkinRows<T> V = random_points<T>(gen, 300);
-    const SkinRows<T> U = run<T>(V, to_rows(std::vector<Mat4>(7, m)), W);
+    const Rows3<T> V = random_points<T>(gen, 300);
+    const Rows3<T> U = run<T>(V, to_rows(std::vector<Mat4>(7, m)), W);
     EXPECT_LE(max_error<T>(U, mapped<T>(V, m)), this->tol() * (1 + m.norm())) << trial;
   }
 }
@@ -56,8 +56,8 @@ TYPED_TEST(Lbs, AllWeightOnOneBoneIsThatBonesMap) {
   std::vector<std::vector<std::pair<int, float>>> rows;
   for (int v = 0; v < 200; ++v) rows.push_back({{v % 5, 0.7f}});
   const SkinInfluences W = from_rows(rows).build(5);
-  const SkinRows<T> V = random_points<T>(gen, 200);
-  const SkinRows<T> U = run<T>(V, M, W);
+  const Rows3<T> V = random_points<T>(gen, 200);
+  const Rows3<T> U = run<T>(V, M, W);
   for (int v = 0; v < 200; ++v) {
     const Eigen::Vector3d want = (mats[v % 5] * row3<T>(V, v).homogeneous()).template head<3>();
     EXPECT_LE((row3<T>(U, v) - want).norm(), this->tol() * 4);
@@ -76,8 +76,8 @@ TYPED_TEST(Lbs, MatchesThePerInfluenceReference) {
     RawInfluences raw = random_influences(gen, 5000, bones, 10);
     raw.weights.head(40).setZero();
     const SkinInfluences W = raw.build(bones);
-    const SkinRows<T> V = random_points<T>(gen, 5000);
-    const SkinRows<T> U = run<T>(V, M, W);
+    const Rows3<T> V = random_points<T>(gen, 5000);
+    const Rows3<T> U = run<T>(V, M, W);
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
       const Eigen::Vector3d want = reference_lbs(W, M, v, row3<T>(V, v));
       ASSERT_LE((row3<T>(U, v) - want).norm(), this->tol() * 20) << trial << " " << v;
@@ -89,8 +89,8 @@ TYPED_TEST(Lbs, UninfluencedVerticesStayExactlyAtRest) {
   using T = TypeParam;
   std::mt19937 gen(14);
   const SkinInfluences W = from_rows({{}, {{0, 0.0f}}, {{0, 1.0f}}}).build(1);
-  const SkinRows<T> V = random_points<T>(gen, 3), N = random_normals<T>(gen, 3);
-  SkinRows<T> U(3, 3), NU(3, 3);
+  const Rows3<T> V = random_points<T>(gen, 3), N = random_normals<T>(gen, 3);
+  Rows3<T> U(3, 3), NU(3, 3);
   lbs<T>(V, N, to_rows({random_affine(gen)}), W, U, NU);
   EXPECT_EQ(U.topRows(2), V.topRows(2));
   EXPECT_EQ(NU.topRows(2), N.topRows(2));
@@ -100,7 +100,7 @@ TYPED_TEST(Lbs, UninfluencedVerticesStayExactlyAtRest) {
 TYPED_TEST(Lbs, RigidPosesKeepDistancesToASingleInfluenceBone) {
   using T = TypeParam;
   expect_single_bone_distances_kept<T>(
-      [](const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W, SkinRows<T>& U) { marionette::lbs<T>(V, M, W, U); }, 15,
+      [](const Rows3<T>& V, const SkinTransforms& M, const SkinInfluences& W, Rows3<T>& U) { marionette::lbs<T>(V, M, W, U); }, 15,
       this->tol() * 10);
 }
 
@@ -110,10 +110,10 @@ TYPED_TEST(Lbs, NormalsAreUnitRotatedForRigidAndInverseTransposedForAffine) {
   for (int trial = 0; trial < 10; ++trial) {
     const Mat4 m = trial % 2 ? random_rigid(gen) : random_affine(gen);
     const SkinInfluences W = random_influences(gen, 200, 4, 4).build(4);
-    const SkinRows<T> V = random_points<T>(gen, 200);
-    SkinRows<T> N = random_normals<T>(gen, 200);
+    const Rows3<T> V = random_points<T>(gen, 200);
+    Rows3<T> N = random_normals<T>(gen, 200);
     N.topRows(20) *= T(3);  // any length in
-    SkinRows<T> U(200, 3), NU(200, 3);
+    Rows3<T> U(200, 3), NU(200, 3);
     lbs<T>(V, N, to_rows(std::vector<Mat4>(4, m)), W, U, NU);
     const Eigen::Matrix3d inv_t = m.topLeftCorner<3, 3>().inverse().transpose();
     for (Eigen::Index v = 0; v < 200; ++v) {
@@ -129,7 +129,7 @@ TYPED_TEST(Lbs, ACollapsedBlendKeepsTheInputNormal) {
   // Half identity, half a half-turn about x: A = diag(1, 0, 0), cof(A) n = 0 for n = x.
   const Mat4 turn = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
   const SkinInfluences W = from_rows({{{0, 0.5f}, {1, 0.5f}}}).build(2);
-  SkinRows<T> V(1, 3), N(1, 3), U(1, 3), NU(1, 3);
+  Rows3<T> V(1, 3), N(1, 3), U(1, 3), NU(1, 3);
   V << 0, 1, 0;
   N << 1, 0, 0;
   lbs<T>(V, N, to_rows({Mat4::Identity(), turn}), W, U, NU);
@@ -142,8 +142,8 @@ TYPED_TEST(Lbs, InPlace) {
   std::mt19937 gen(17);
   const SkinTransforms M = to_rows({random_affine(gen), random_rigid(gen), random_rigid(gen)});
   const SkinInfluences W = random_influences(gen, 3000, 3, 3).build(3);
-  SkinRows<T> V = random_points<T>(gen, 3000), N = random_normals<T>(gen, 3000);
-  SkinRows<T> U(3000, 3), NU(3000, 3);
+  Rows3<T> V = random_points<T>(gen, 3000), N = random_normals<T>(gen, 3000);
+  Rows3<T> U(3000, 3), NU(3000, 3);
   lbs<T>(V, N, M, W, U, NU);
   lbs<T>(V, N, M, W, V, N);
   EXPECT_EQ(V, U);
@@ -155,7 +155,7 @@ TYPED_TEST(Lbs, RejectsBadInput) {
   std::mt19937 gen(18);
   const SkinTransforms M = to_rows({Mat4::Identity(), Mat4::Identity()});
   const SkinInfluences W = random_influences(gen, 10, 2, 2).build(2);
-  SkinRows<T> V = random_points<T>(gen, 10), N = random_normals<T>(gen, 10), U(10, 3), NU(10, 3);
+  Rows3<T> V = random_points<T>(gen, 10), N = random_normals<T>(gen, 10), U(10, 3), NU(10, 3);
   const T nan = std::numeric_limits<T>::quiet_NaN();
   EXPECT_NO_THROW(lbs<T>(V, N, M, W, U, NU));
   EXPECT_THROW(lbs<T>(V.topRows(9), M, W, U), invalid_input);            // #V differs from W
@@ -167,7 +167,7 @@ TYPED_TEST(Lbs, RejectsBadInput) {
   EXPECT_THROW(lbs<T>(V, N, M, W, N, NU), invalid_input);                // U over N
   EXPECT_THROW(lbs<T>(V.bottomRows(9), M, random_influences(gen, 9, 2, 2).build(2), V.topRows(9)),
                invalid_input);  // U partly over V
-  SkinRows<T> bad = V;
+  Rows3<T> bad = V;
   bad(4, 1) = nan;
   EXPECT_THROW(lbs<T>(bad, M, W, U), invalid_input);
   bad = N;

@@ -37,7 +37,7 @@ class SkinBlend : public KernelTest<T> {
   }
   SkinTransforms M;
   SkinInfluences W;
-  SkinRows<T> V, N, L, LN, D, DN, U, NU;
+  Rows3<T> V, N, L, LN, D, DN, U, NU;
   Vec b;
 };
 TYPED_TEST_SUITE(SkinBlend, Scalars);
@@ -65,7 +65,7 @@ TYPED_TEST(SkinBlend, MixesPerVertex) {
     ASSERT_LE((this->NU.row(v).template cast<double>() - n).norm(), this->tol() * 10) << v;
   }
   // Positions only gives the same positions.
-  SkinRows<T> U2(3000, 3);
+  Rows3<T> U2(3000, 3);
   skin_blend<T>(this->V, this->M, this->W, this->b, U2);
   EXPECT_EQ(U2, this->U);
 }

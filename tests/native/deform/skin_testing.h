@@ -17,7 +17,7 @@
 namespace skin_testing {
 
 using marionette::SkinInfluences;
-using marionette::SkinRows;
+using marionette::Rows3;
 using marionette::SkinTransforms;
 using Mat4 = Eigen::Matrix4d;
 using RowMat4 = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
@@ -104,16 +104,16 @@ inline RawInfluences random_influences(std::mt19937& gen, Eigen::Index n, int bo
 }
 
 template <typename T>
-SkinRows<T> random_points(std::mt19937& gen, Eigen::Index n, double reach = 2) {
-  SkinRows<T> V(n, 3);
+Rows3<T> random_points(std::mt19937& gen, Eigen::Index n, double reach = 2) {
+  Rows3<T> V(n, 3);
   for (Eigen::Index r = 0; r < n; ++r)
     for (int c = 0; c < 3; ++c) V(r, c) = static_cast<T>(uniform(gen, -reach, reach));
   return V;
 }
 
 template <typename T>
-SkinRows<T> random_normals(std::mt19937& gen, Eigen::Index n) {
-  SkinRows<T> N = random_points<double>(gen, n, 1).rowwise().normalized().cast<T>();
+Rows3<T> random_normals(std::mt19937& gen, Eigen::Index n) {
+  Rows3<T> N = random_points<double>(gen, n, 1).rowwise().normalized().cast<T>();
   return N;
 }
 
@@ -121,13 +121,13 @@ SkinRows<T> random_normals(std::mt19937& gen, Eigen::Index n) {
 // two bones: bone 0 owns x < length/4, bone 1 owns x > 3 length/4, with a smooth
 // hand-over between (weight of bone 1 = smoothstep).
 struct Cylinder {
-  SkinRows<double> V;
+  Rows3<double> V;
   RawInfluences raw;
   double radius, length;
 };
 
 inline Cylinder cylinder(double radius, double length, int rings, int segments) {
-  Cylinder c{SkinRows<double>(rings * segments, 3), {}, radius, length};
+  Cylinder c{Rows3<double>(rings * segments, 3), {}, radius, length};
   std::vector<std::vector<std::pair<int, float>>> rows;
   const double pi = std::acos(-1.0);
   for (int i = 0; i < rings; ++i) {
@@ -149,7 +149,7 @@ inline Cylinder cylinder(double radius, double length, int rings, int segments) 
 
 // Row v of X as a float64 column vector.
 template <typename T>
-Eigen::Vector3d row3(const SkinRows<T>& X, Eigen::Index v) {
+Eigen::Vector3d row3(const Rows3<T>& X, Eigen::Index v) {
   return X.row(v).template cast<double>().transpose();
 }
 
@@ -163,20 +163,20 @@ using Scalars = ::testing::Types<float, double>;
 
 // skin(V, M, W, U) into a new U.
 template <typename T, typename Skin>
-SkinRows<T> skinned(Skin skin, const SkinRows<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
-  SkinRows<T> U(V.rows(), 3);
+Rows3<T> skinned(Skin skin, const Rows3<T>& V, const SkinTransforms& M, const SkinInfluences& W) {
+  Rows3<T> U(V.rows(), 3);
   skin(V, M, W, U);
   return U;
 }
 
 template <typename T>
-double max_error(const SkinRows<T>& U, const SkinRows<double>& want) {
+double max_error(const Rows3<T>& U, const Rows3<double>& want) {
   return U.rows() ? (U.template cast<double>() - want).cwiseAbs().maxCoeff() : 0.0;
 }
 
 // Every row of V through the affine map m.
 template <typename T>
-SkinRows<double> mapped(const SkinRows<T>& V, const Mat4& m) {
+Rows3<double> mapped(const Rows3<T>& V, const Mat4& m) {
   return (V.template cast<double>().rowwise().homogeneous() * m.transpose()).template leftCols<3>();
 }
 
@@ -188,8 +188,8 @@ void expect_single_bone_distances_kept(Skin skin, unsigned seed, double tol) {
   std::vector<Mat4> mats;
   for (int b = 0; b < 6; ++b) mats.push_back(random_rigid(gen));
   const SkinInfluences W = random_influences(gen, 400, 6, 6).build(6);
-  const SkinRows<T> V = random_points<T>(gen, 400);
-  SkinRows<T> U(400, 3);
+  const Rows3<T> V = random_points<T>(gen, 400);
+  Rows3<T> U(400, 3);
   skin(V, to_rows(mats), W, U);
   const Eigen::Vector3d head(-0.4, 0.1, 0.7);
   int checked = 0;

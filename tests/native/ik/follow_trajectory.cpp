@@ -29,7 +29,7 @@ TEST(ik_follow_trajectory, smooth_path_gives_small_steps_without_flips) {
       // A smooth closed path that is reachable within the limits: the end effector of
       // angles start + 0.4 sin(2 pi t) d + 0.3 (1 - cos(2 pi t)) e, clamped, 200 frames.
       const Vector d = random_angles(gen, c, 1.0), e = random_angles(gen, c, 1.0);
-      ik::Points<double> P(200, 3);
+      Rows3<double> P(200, 3);
       for (int k = 0; k < 200; ++k) {
         const double t = 2 * pi * k / 200;
         Vector a = start + 0.4 * std::sin(t) * d + 0.3 * (1 - std::cos(t)) * e;
@@ -61,7 +61,7 @@ TEST(ik_follow_trajectory, large_jumps_are_subdivided) {
   std::mt19937 gen(2);
   const Chain c = random_chain(gen, 8, Joints::free);
   const double L = ik::reach(c);
-  ik::Points<double> P(2, 3);
+  Rows3<double> P(2, 3);
   P.row(0) = reference_end(c, random_angles(gen, c, 0.8)).transpose();
   P.row(1) = reference_end(c, random_angles(gen, c, 0.8)).transpose();
   ik::TrajectoryOptions<double> fine, coarse;
@@ -81,13 +81,13 @@ TEST(ik_follow_trajectory, limb_keeps_its_bend_side) {
   c.rest_rotation[1] = Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()).toRotationMatrix();  // a bent rest knee
   const Eigen::Vector3d root = c.rest_offset[0];
   // The target swings through the straight limb and out of reach and back.
-  ik::Points<double> P(100, 3);
+  Rows3<double> P(100, 3);
   for (int k = 0; k < 100; ++k)
     P.row(k) = (root + Eigen::Vector3d(0.3, 1.0, 0.2).normalized() * (c.length.sum() * (0.75 + 0.35 * std::sin(0.1 * k))))
                    .transpose();
   ik::TrajectoryOptions<double> o;
   o.solver = ik::TrajectorySolver::limb;
-  o.poles = ik::Points<double>(1, 3);
+  o.poles = Rows3<double>(1, 3);
   o.poles.row(0) = (root + Eigen::Vector3d(0, 0, 3)).transpose();
   const auto r = ik::follow_trajectory<double>(c, P, Vector(), o);
   EXPECT_LT(largest_jump(r.angles), 0.5);
@@ -97,7 +97,7 @@ TEST(ik_follow_trajectory, limb_keeps_its_bend_side) {
 TEST(ik_follow_trajectory, bad_input_throws) {
   std::mt19937 gen(4);
   const Chain c = random_chain(gen, 3, Joints::free);
-  ik::Points<double> P = ik::Points<double>::Zero(3, 3);
+  Rows3<double> P = Rows3<double>::Zero(3, 3);
   ik::TrajectoryOptions<double> o;
   o.max_step = 0;
   EXPECT_THROW(ik::follow_trajectory<double>(c, P, Vector(), o), invalid_input);

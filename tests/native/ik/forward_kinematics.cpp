@@ -23,7 +23,7 @@ TEST(ik_forward_kinematics, planar_chain_closed_form) {
       cumulative += angles(3 * i + 2);
       expected += c.length(i) * Eigen::Vector3d(-std::sin(cumulative), std::cos(cumulative), 0);
     }
-    ik::Points<double> P(bones + 1, 3);
+    Rows3<double> P(bones + 1, 3);
     ik::forward_kinematics<double>(c, angles, P);
     EXPECT_LT((P.row(bones).transpose() - expected).norm(), 1e-13);
   }
@@ -50,7 +50,7 @@ TEST(ik_forward_kinematics, float_agrees_with_double) {
   const Chain c = random_chain(gen, 10, Joints::free, 1.0, 0.3);
   const Vector angles = random_angles(gen, c, pi);
   const ik::Chain<float> f = float_chain(c);
-  ik::Points<float> P(11, 3);
+  Rows3<float> P(11, 3);
   ik::forward_kinematics<float>(f, angles.cast<float>(), P);
   EXPECT_LT((P.cast<double>() - reference_joints(c, angles)).cwiseAbs().maxCoeff(), 1e-5);
 }
@@ -58,7 +58,7 @@ TEST(ik_forward_kinematics, float_agrees_with_double) {
 TEST(ik_forward_kinematics, bad_input_throws) {
   std::mt19937 gen(4);
   const Chain c = random_chain(gen, 3, Joints::free);
-  ik::Points<double> P(4, 3), wrong(3, 3);
+  Rows3<double> P(4, 3), wrong(3, 3);
   EXPECT_THROW(ik::forward_kinematics<double>(c, Vector::Zero(8), P), invalid_input);
   EXPECT_THROW(ik::forward_kinematics<double>(c, Vector::Zero(9), wrong), invalid_input);
   Vector nan = Vector::Zero(9);

@@ -119,9 +119,9 @@ inline Vector random_angles(std::mt19937& gen, const Chain& c, double spread = 1
 
 // The posed frames as products of Affine3d: rest * Rx(x) * Rz(z) * Ry(y), then (0, l, 0).
 // Returns the joints (N+1 by 3) and, in last_frame, the last bone's posed head frame.
-inline ik::Points<double> reference_joints(const Chain& c, const Vector& angles,
+inline Rows3<double> reference_joints(const Chain& c, const Vector& angles,
                                            Eigen::Affine3d* last_frame = nullptr) {
-  ik::Points<double> P(c.bones() + 1, 3);
+  Rows3<double> P(c.bones() + 1, 3);
   Eigen::Affine3d M = Eigen::Affine3d::Identity();
   for (Eigen::Index i = 0; i < c.bones(); ++i) {
     Eigen::Affine3d rest = Eigen::Affine3d::Identity();

@@ -24,15 +24,15 @@ namespace marionette {
 //   out      #V by 3 mixed positions
 // Throws marionette::invalid_input on mismatched sizes or non-finite weights.
 template <typename T>
-void blendshape_mix(const Eigen::Ref<const ShapeRows<T>>& base, const SparseDeltas<T>& deltas,
+void blendshape_mix(const Eigen::Ref<const Rows3<T>>& base, const SparseDeltas<T>& deltas,
                     const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights,
-                    Eigen::Ref<ShapeRows<T>> out);
+                    Eigen::Ref<Rows3<T>> out);
 
 // Normals: as blendshape_mix on #V by 3 base normals and normal deltas, then
 // every row renormalised.
 template <typename T>
-void blendshape_mix_normals(const Eigen::Ref<const ShapeRows<T>>& base_normals, const SparseDeltas<T>& normal_deltas,
+void blendshape_mix_normals(const Eigen::Ref<const Rows3<T>>& base_normals, const SparseDeltas<T>& normal_deltas,
                             const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights,
-                            Eigen::Ref<ShapeRows<T>> out);
+                            Eigen::Ref<Rows3<T>> out);
 
 }  // namespace marionette

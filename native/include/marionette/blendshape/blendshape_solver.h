@@ -45,13 +45,22 @@ class BlendshapeSolver {
  public:
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+  using RowMap = Eigen::Map<const RowMatrix>;
+
   // Inputs:
-  //   B       #M by #K target deltas (columns), finite, #K >= 1
+  //   B       #M by #K target deltas (columns), finite, #K >= 1. Viewed, not
+  //           copied (it can be most of a mesh times every key): it must outlive
+  //           the solver, unchanged.
   //   lo, hi  #K bounds with lo <= hi (finite)
   //   lambda, mu, l1  >= 0
   // Throws marionette::invalid_input otherwise.
-  BlendshapeSolver(const Eigen::Ref<const RowMatrix>& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
+  BlendshapeSolver(const RowMap& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
                    const Eigen::Ref<const Eigen::VectorXd>& hi, double lambda = 0, double mu = 0, double l1 = 0);
+  BlendshapeSolver(const RowMatrix& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
+                   const Eigen::Ref<const Eigen::VectorXd>& hi, double lambda = 0, double mu = 0, double l1 = 0);
+  // A temporary B would leave the view dangling.
+  BlendshapeSolver(RowMatrix&& B, const Eigen::Ref<const Eigen::VectorXd>& lo,
+                   const Eigen::Ref<const Eigen::VectorXd>& hi, double lambda = 0, double mu = 0, double l1 = 0) = delete;
 
   // Inputs:
   //   d       #M displacement
@@ -78,7 +87,10 @@ class BlendshapeSolver {
 
  private:
   Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::VectorXd>& d) const;  // B^T d
-  RowMatrix B_;
+  // The fit's weights, residual and objective at the active set's result w.
+  BlendshapeFit finish(BlendshapeFit fit, const Eigen::VectorXd& w, const Eigen::VectorXd& Btd, double dtd,
+                       const Eigen::VectorXd& wp) const;
+  RowMap B_;
   Eigen::VectorXd lo_, hi_;
   double lambda_, mu_, l1_;
   Eigen::MatrixXd BtB_, H_;

@@ -12,11 +12,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace marionette {
+#include "marionette/rows.h"
 
-// #V by 3 rows (positions, normals or deltas), row-major like Blender's arrays.
-template <typename T>
-using ShapeRows = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
+namespace marionette {
 
 template <typename T>
 class SparseDeltas {
@@ -31,11 +29,11 @@ class SparseDeltas {
   //   threshold  rows whose largest |component| of the (weighted) delta is <= threshold are dropped (>= 0)
   //   weights    #V per-vertex factors baked into the delta, or empty for all ones
   // Throws marionette::invalid_input on mismatched sizes, NaN/infinite values or a bad threshold.
-  void add(const Eigen::Ref<const ShapeRows<T>>& base, const Eigen::Ref<const ShapeRows<T>>& target, T threshold,
+  void add(const Eigen::Ref<const Rows3<T>>& base, const Eigen::Ref<const Rows3<T>>& target, T threshold,
            const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& weights = Eigen::Matrix<T, Eigen::Dynamic, 1>());
 
   // Append one target given directly as #V by 3 deltas (same threshold rule).
-  void add_deltas(const Eigen::Ref<const ShapeRows<T>>& deltas, T threshold);
+  void add_deltas(const Eigen::Ref<const Rows3<T>>& deltas, T threshold);
 
   Eigen::Index vertex_count() const { return vertex_count_; }
   int count() const { return static_cast<int>(offsets_.size()) - 1; }
@@ -50,7 +48,7 @@ class SparseDeltas {
   const std::vector<T>& deltas() const { return deltas_; }
 
   // Target i as dense #V by 3 deltas.
-  ShapeRows<T> dense(int i) const;
+  Rows3<T> dense(int i) const;
 
  private:
   void append(const T* base, Eigen::Index base_stride, const T* target, Eigen::Index target_stride,

@@ -37,9 +37,9 @@ namespace marionette {
 //   NU  #V by 3 unit deformed normals (as many rows as N)
 // Throws marionette::invalid_input as lbs does.
 template <typename T>
-void dqs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows<T>>& N,
-         const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W, Eigen::Ref<SkinRows<T>> U,
-         Eigen::Ref<SkinRows<T>> NU);
+void dqs(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const Rows3<T>>& N,
+         const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W, Eigen::Ref<Rows3<T>> U,
+         Eigen::Ref<Rows3<T>> NU);
 
 // From dual quaternions directly. Inputs as above but:
 //   Q   #B by 8 unit dual quaternions (real (w, x, y, z), dual (w, x, y, z)); the
@@ -48,15 +48,15 @@ void dqs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows
 // Throws marionette::invalid_input on mismatched sizes, non-finite values or a
 // dual quaternion that is not unit.
 template <typename T>
-void dqs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows<T>>& N,
+void dqs(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const Rows3<T>>& N,
          const Eigen::Ref<const DualQuatRows>& Q, const Eigen::Ref<const StretchRows>& S,
-         const SkinInfluences& W, Eigen::Ref<SkinRows<T>> U, Eigen::Ref<SkinRows<T>> NU);
+         const SkinInfluences& W, Eigen::Ref<Rows3<T>> U, Eigen::Ref<Rows3<T>> NU);
 
 // Positions only, from skinning matrices.
 template <typename T>
-void dqs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
-         const SkinInfluences& W, Eigen::Ref<SkinRows<T>> U) {
-  SkinRows<T> none(0, 3);
+void dqs(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
+         const SkinInfluences& W, Eigen::Ref<Rows3<T>> U) {
+  Rows3<T> none(0, 3);
   dqs<T>(V, none, M, W, U, none);
 }
 

@@ -37,10 +37,9 @@
 // (marionette/parallel.h). `out` may be `V` itself (in-place), but must not overlap it otherwise.
 #include <Eigen/Core>
 
-namespace marionette {
+#include "marionette/rows.h"
 
-template <typename T>
-using FfdRows = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
+namespace marionette {
 
 enum class FfdOutside { unaffected, clamped, extrapolated };
 
@@ -59,11 +58,18 @@ enum class FfdOutside { unaffected, clamped, extrapolated };
 //   out       #V by 3 deformed positions, mesh object space
 // Throws marionette::invalid_input on mismatched sizes, a resolution outside
 // 2..64, non-finite or empty-box grid bounds, a non-affine, singular or
-// non-finite M, non-finite P, or a negative or non-finite falloff.
+// non-finite M, non-finite P or V (naming V's first bad row; checked in parallel
+// before anything is written), or a negative or non-finite falloff.
+// The instruction-set path ffd() runs on this CPU now: "avx512", "avx2" or
+// "portable" (baseline x86-64 or another architecture). The widest the CPU has,
+// capped by the environment variable MARIONETTE_KERNEL_ISA = "avx2" or "portable"
+// (read on every call; the tests use it to cover every path).
+const char* ffd_isa();
+
 template <typename T>
-void ffd(const Eigen::Ref<const FfdRows<T>>& V, const Eigen::Matrix4d& M,
-         const Eigen::Array3i& points, const Eigen::Ref<const FfdRows<double>>& P,
+void ffd(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Matrix4d& M,
+         const Eigen::Array3i& points, const Eigen::Ref<const Rows3<double>>& P,
          const Eigen::Vector3d& grid_min, const Eigen::Vector3d& grid_max, FfdOutside outside,
-         double falloff, Eigen::Ref<FfdRows<T>> out);
+         double falloff, Eigen::Ref<Rows3<T>> out);
 
 }  // namespace marionette

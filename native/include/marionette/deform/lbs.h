@@ -36,15 +36,15 @@ namespace marionette {
 // Throws marionette::invalid_input on mismatched sizes, NaN or infinite values
 // in V, N or M, a non-affine M or overlapping outputs.
 template <typename T>
-void lbs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows<T>>& N,
-         const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W, Eigen::Ref<SkinRows<T>> U,
-         Eigen::Ref<SkinRows<T>> NU);
+void lbs(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const Rows3<T>>& N,
+         const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W, Eigen::Ref<Rows3<T>> U,
+         Eigen::Ref<Rows3<T>> NU);
 
 // Positions only.
 template <typename T>
-void lbs(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
-         const SkinInfluences& W, Eigen::Ref<SkinRows<T>> U) {
-  SkinRows<T> none(0, 3);
+void lbs(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
+         const SkinInfluences& W, Eigen::Ref<Rows3<T>> U) {
+  Rows3<T> none(0, 3);
   lbs<T>(V, none, M, W, U, none);
 }
 

@@ -25,17 +25,17 @@ namespace marionette {
 // Throws marionette::invalid_input as lbs does, and for b of the wrong length,
 // outside [0, 1] or NaN.
 template <typename T>
-void skin_blend(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinRows<T>>& N,
+void skin_blend(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const Rows3<T>>& N,
                 const Eigen::Ref<const SkinTransforms>& M, const SkinInfluences& W,
-                const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& b, Eigen::Ref<SkinRows<T>> U,
-                Eigen::Ref<SkinRows<T>> NU);
+                const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& b, Eigen::Ref<Rows3<T>> U,
+                Eigen::Ref<Rows3<T>> NU);
 
 // Positions only.
 template <typename T>
-void skin_blend(const Eigen::Ref<const SkinRows<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
+void skin_blend(const Eigen::Ref<const Rows3<T>>& V, const Eigen::Ref<const SkinTransforms>& M,
                 const SkinInfluences& W, const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& b,
-                Eigen::Ref<SkinRows<T>> U) {
-  SkinRows<T> none(0, 3);
+                Eigen::Ref<Rows3<T>> U) {
+  Rows3<T> none(0, 3);
   skin_blend<T>(V, none, M, W, b, U, none);
 }
 

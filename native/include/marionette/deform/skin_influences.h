@@ -10,12 +10,10 @@
 // time, offsets not read) measured no faster at 1M vertices x 4 influences.
 #include <Eigen/Core>
 
+#include "marionette/rows.h"
+
 namespace marionette {
 
-// #V by 3 vertex positions or normals, one per row (a float32 Blender buffer
-// viewed as (V, 3)).
-template <typename T>
-using SkinRows = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
 // #B affine 4x4 matrices (pose, inverse bind or skinning matrices), each row
 // one row-major 4x4: a C-contiguous numpy (B, 4, 4) float64 array.
 using SkinTransforms = Eigen::Matrix<double, Eigen::Dynamic, 16, Eigen::RowMajor>;

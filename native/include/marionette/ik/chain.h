@@ -30,14 +30,12 @@
 #include <vector>
 
 #include "marionette/math/rotation_types.h"
+#include "marionette/rows.h"
 
 namespace marionette::ik {
 
 template <typename T>
 using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-// #rows by 3 points, one per row.
-template <typename T>
-using Points = Eigen::Matrix<T, Eigen::Dynamic, 3, Eigen::RowMajor>;
 // #rows by 16: one row-major 4x4 matrix per row (a C-contiguous (N, 4, 4) array).
 template <typename T>
 using MatrixRows = Eigen::Matrix<T, Eigen::Dynamic, 16, Eigen::RowMajor>;

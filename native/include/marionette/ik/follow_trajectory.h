@@ -27,7 +27,7 @@ struct TrajectoryOptions {
   CcdOptions<T> ccd;           // for TrajectorySolver::ccd
   JacobianOptions<T> jacobian; // for TrajectorySolver::jacobian (its method, damping, rest pull...)
   LimbOptions<T> limb;         // for TrajectorySolver::limb
-  Points<T> poles;             // limb: 0 rows (no pole), 1 (for all targets) or #K by 3
+  Rows3<T> poles;             // limb: 0 rows (no pole), 1 (for all targets) or #K by 3
 };
 
 template <typename T>
@@ -41,7 +41,7 @@ struct TrajectoryResult {
 //   targets  #K by 3 chain-space targets, in order
 //   angles0  #3N starting angles (empty: the rest pose)
 template <typename T>
-TrajectoryResult<T> follow_trajectory(const Chain<T>& chain, const Eigen::Ref<const Points<T>>& targets,
+TrajectoryResult<T> follow_trajectory(const Chain<T>& chain, const Eigen::Ref<const Rows3<T>>& targets,
                                       const Eigen::Ref<const Vector<T>>& angles0,
                                       const TrajectoryOptions<T>& options = {});
 

@@ -33,6 +33,6 @@ void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>
 //   positions  #(N+1) by 3 output: bone heads, then the end effector
 template <typename T>
 void forward_kinematics(const Chain<T>& chain, const Eigen::Ref<const Vector<T>>& angles,
-                        Eigen::Ref<Points<T>> positions);
+                        Eigen::Ref<Rows3<T>> positions);
 
 }  // namespace marionette::ik

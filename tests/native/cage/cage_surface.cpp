@@ -1,4 +1,4 @@
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include "marionette/error.h"
 
 using namespace marionette;
-using namespace marionette::osd;
-using namespace marionette::osd::testing;
+using namespace marionette::cage;
+using namespace marionette::cage::testing;
 
 // Columns Du, Dv and a normal of length sqrt|Du x Dv|, right-handed; zero
 // normal (never NaN) where the tangents are parallel or vanish.
@@ -84,7 +84,7 @@ TEST(CageSurface, BatchMatchesSingleAndBadInputThrows) {
   faces << 0, 3, 5;
   Params uv(3, 2);
   uv << 0.1, 0.2, 0.5, 0.5, 1, 0;
-  Points P, Du, Dv;
+  Rows3<double> P, Du, Dv;
   s.evaluate(faces, uv, P, Du, Dv);
   for (int k = 0; k < 3; ++k) {
     Eigen::Vector3d p, du, dv;
@@ -94,8 +94,8 @@ TEST(CageSurface, BatchMatchesSingleAndBadInputThrows) {
   }
   faces[1] = 6;
   EXPECT_THROW(s.evaluate(faces, uv, P, Du, Dv), invalid_input);
-  EXPECT_THROW(s.set_controls(Points::Zero(7, 3)), invalid_input);
-  Points bad = cage.points;
+  EXPECT_THROW(s.set_controls(Rows3<double>::Zero(7, 3)), invalid_input);
+  Rows3<double> bad = cage.points;
   bad(2, 1) = NAN;
   EXPECT_THROW(s.set_controls(bad), invalid_input);
   EXPECT_THROW(CageSurface(nullptr, cage.points), invalid_input);

@@ -1,4 +1,4 @@
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
 #include <Eigen/Geometry>
 
@@ -8,7 +8,7 @@
 #include "marionette/error.h"
 #include "marionette/parallel.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 Eigen::Matrix3d offset_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& Dv) {
   const Eigen::Vector3d c = Du.cross(Dv);
@@ -22,13 +22,13 @@ Eigen::Matrix3d offset_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& D
   return J;
 }
 
-CageSurface::CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Points>& controls)
+CageSurface::CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Rows3<double>>& controls)
     : family_(std::move(family)) {
   require(family_ != nullptr, "cage surface: no surface family");
   set_controls(controls);
 }
 
-void CageSurface::set_controls(const Eigen::Ref<const Points>& controls) {
+void CageSurface::set_controls(const Eigen::Ref<const Rows3<double>>& controls) {
   require(controls.rows() == family_->num_controls(),
           "cage: expected " + std::to_string(family_->num_controls()) + " control points, got " +
               std::to_string(controls.rows()));
@@ -77,7 +77,7 @@ void CageSurface::evaluate(int face, double u, double v, Eigen::Vector3d& P, Eig
 }
 
 void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV,
-                           Points& P, Points& Du, Points& Dv) const {
+                           Rows3<double>& P, Rows3<double>& Du, Rows3<double>& Dv) const {
   require(faces.size() == UV.rows(), "cage evaluate: faces and uv differ in length");
   require(UV.allFinite(), "cage evaluate: uv contains NaN or infinite values");
   const int nf = family_->num_faces();
@@ -96,4 +96,4 @@ void CageSurface::evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const
   });
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

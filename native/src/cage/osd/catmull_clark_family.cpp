@@ -1,4 +1,4 @@
-#include "marionette/osd/catmull_clark_family.h"
+#include "marionette/cage/osd/catmull_clark_family.h"
 
 #include <opensubdiv/far/error.h>
 #include <opensubdiv/far/patchMap.h>
@@ -14,7 +14,7 @@
 
 #include "marionette/error.h"
 
-namespace marionette::osd {
+namespace marionette::cage::osd {
 
 namespace Far = OpenSubdiv::Far;
 namespace Sdc = OpenSubdiv::Sdc;
@@ -181,6 +181,30 @@ CatmullClarkFamily::CatmullClarkFamily(int num_vertices, const std::vector<int>&
   }
 }
 
+namespace {
+template <typename V>
+std::vector<typename V::Scalar> to_vector(const V& v) {
+  return std::vector<typename V::Scalar>(v.data(), v.data() + v.size());
+}
+std::vector<std::array<int, 2>> to_pairs(const Eigen::Ref<const CatmullClarkFamily::IndexPairs>& e) {
+  std::vector<std::array<int, 2>> pairs(size_t(e.rows()));
+  for (Eigen::Index i = 0; i < e.rows(); ++i) pairs[size_t(i)] = {e(i, 0), e(i, 1)};
+  return pairs;
+}
+}  // namespace
+
+// The topology goes into OpenSubdiv's own tables either way: one copy here is noise.
+CatmullClarkFamily::CatmullClarkFamily(int num_vertices, const Eigen::Ref<const Eigen::VectorXi>& face_sizes,
+                                       const Eigen::Ref<const Eigen::VectorXi>& face_vertices,
+                                       const Eigen::Ref<const IndexPairs>& crease_edges,
+                                       const Eigen::Ref<const Eigen::VectorXd>& crease_sharpness,
+                                       const Eigen::Ref<const Eigen::VectorXi>& corner_vertices,
+                                       const Eigen::Ref<const Eigen::VectorXd>& corner_sharpness,
+                                       const CatmullClarkOptions& options)
+    : CatmullClarkFamily(num_vertices, to_vector(face_sizes), to_vector(face_vertices), to_pairs(crease_edges),
+                         to_vector(crease_sharpness), to_vector(corner_vertices), to_vector(corner_sharpness),
+                         options) {}
+
 CatmullClarkFamily::~CatmullClarkFamily() = default;
 
 int CatmullClarkFamily::num_faces() const { return int(impl_->ptex_base.size()); }
@@ -226,5 +250,5 @@ void CatmullClarkFamily::basis_at(const PatchRef& ref, int, double u, double v, 
   for (int i = 0; i < b.count; ++i) b.index[i] = cvs[i];
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage::osd
 

@@ -1,10 +1,10 @@
-#include "marionette/osd/cage_polygonise.h"
+#include "marionette/cage/cage_polygonise.h"
 
 #include "marionette/error.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
-void cage_polygonise(const CageSurface& surface, int n, Points& V, Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>& Q,
+void cage_polygonise(const CageSurface& surface, int n, Rows3<double>& V, Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>& Q,
                      Params& UV, Eigen::VectorXi& faces) {
   require(n >= 1 && n <= 4096, "cage polygonise: subdivisions must be in 1..4096");
   const int nf = surface.family().num_faces(), s = n + 1;
@@ -18,7 +18,7 @@ void cage_polygonise(const CageSurface& surface, int n, Points& V, Eigen::Matrix
         faces[r] = f;
         UV.row(r) << double(i) / n, double(j) / n;
       }
-  Points Du, Dv;
+  Rows3<double> Du, Dv;
   surface.evaluate(faces, UV, V, Du, Dv);
   Q.resize(Eigen::Index(nf) * n * n, 4);
   for (int f = 0; f < nf; ++f)
@@ -29,4 +29,4 @@ void cage_polygonise(const CageSurface& surface, int n, Points& V, Eigen::Matrix
       }
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

@@ -1,11 +1,12 @@
-#include "marionette/osd/cage_deform.h"
+#include "marionette/cage/cage_deform.h"
 
 #include <string>
 
 #include "marionette/error.h"
 #include "marionette/parallel.h"
+#include "../first_nonfinite.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 namespace {
 
@@ -27,7 +28,7 @@ void for_each_point(const CageSurface& surface, const CageBinding& binding,
                     const std::vector<SurfaceFamily::PatchRef>& refs, Fn&& fn) {
   const Eigen::Index n = binding.faces.size();
   const SurfaceFamily& family = surface.family();
-  const Points& q = surface.patch_points();
+  const Rows3<double>& q = surface.patch_points();
   parallel_for(n, kDeformParallelMin, [&](Eigen::Index i) {
     const int f = binding.faces[i];
     const double u = binding.uv(i, 0), v = binding.uv(i, 1);
@@ -62,17 +63,19 @@ void cage_prepare(const SurfaceFamily& family, const CageBinding& binding,
 }
 
 void cage_deform(const CageSurface& surface, const CageBinding& binding,
-                 const std::vector<SurfaceFamily::PatchRef>& refs, Eigen::Ref<FloatPoints> out) {
+                 const std::vector<SurfaceFamily::PatchRef>& refs, Eigen::Ref<Rows3<float>> out) {
   check(surface, binding, refs, out.rows());
   for_each_point(surface, binding, refs,
                  [&](Eigen::Index i, const Eigen::Vector3d& p) { out.row(i) = p.transpose().cast<float>(); });
 }
 
 void cage_displace(const CageSurface& surface, const CageBinding& binding,
-                   const std::vector<SurfaceFamily::PatchRef>& refs, const Eigen::Ref<const FloatPoints>& base,
-                   const Eigen::Ref<const FloatPoints>& reference, const float* weights, Eigen::Ref<FloatPoints> out) {
+                   const std::vector<SurfaceFamily::PatchRef>& refs, const Eigen::Ref<const Rows3<float>>& base,
+                   const Eigen::Ref<const Rows3<float>>& reference, const float* weights, Eigen::Ref<Rows3<float>> out) {
   check(surface, binding, refs, out.rows());
   require(base.rows() == out.rows() && reference.rows() == out.rows(), "cage displace: base, reference and output differ in size");
+  detail::require_finite_rows(base, "cage displace", "base");
+  detail::require_finite_rows(reference, "cage displace", "reference");
   for_each_point(surface, binding, refs, [&](Eigen::Index i, const Eigen::Vector3d& p) {
     // Difference in float, as (float(p') - reference) would be: an unmoved cage adds exactly 0.
     const Eigen::RowVector3f d = p.transpose().cast<float>() - reference.row(i);
@@ -80,4 +83,4 @@ void cage_displace(const CageSurface& surface, const CageBinding& binding,
   });
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

@@ -16,14 +16,14 @@
 // bound and most faces are pruned untried (the result is the same).
 #include <vector>
 
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 struct CageBinding {
   Eigen::VectorXi faces;  // #V face per vertex
   Params uv;              // #V by 2 face parameters
-  Points offsets;         // #V by 3 offsets (a, b, c) in offset_frame() coordinates
+  Rows3<double> offsets;         // #V by 3 offsets (a, b, c) in offset_frame() coordinates
   Eigen::VectorXd distances;  // #V distances to the closest points (filled by binding; not needed to deform)
 };
 
@@ -40,7 +40,7 @@ class CageLocator {
   CageLocator(const CageSurface& surface, const CageBindOptions& options = {});
   //   vertices  #V by 3 mesh rest positions (finite)
   // Returns the binding; parallel over vertices.
-  CageBinding bind(const Eigen::Ref<const Points>& vertices) const;
+  CageBinding bind(const Eigen::Ref<const Rows3<double>>& vertices) const;
 
  private:
   struct Node {
@@ -53,7 +53,7 @@ class CageLocator {
   CageSurface surface_;
   CageBindOptions options_;
   int samples_per_face_ = 0;
-  Points samples_;                    // #F (grid+1)^2 by 3, face-major
+  Rows3<double> samples_;                    // #F (grid+1)^2 by 3, face-major
   std::vector<double> pad_;           // #F: how far the face strays from its samples
   std::vector<Eigen::Vector3d> lo_, hi_;  // #F padded face boxes
   std::vector<int> order_;            // faces in hierarchy order
@@ -61,7 +61,7 @@ class CageLocator {
 };
 
 // One-shot: CageLocator(surface, options).bind(vertices).
-CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>& vertices,
+CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Rows3<double>>& vertices,
                       const CageBindOptions& options = {});
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

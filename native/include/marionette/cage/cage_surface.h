@@ -12,10 +12,10 @@
 #include <Eigen/SparseCore>
 #include <memory>
 
-namespace marionette::osd {
+#include "marionette/rows.h"
 
-// #N by 3 points, one per row.
-using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+namespace marionette::cage {
+
 // #N by 2 face parameters (u, v), one per row.
 using Params = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 // Sparse linear maps between point sets (rows: outputs, columns: inputs).
@@ -73,13 +73,13 @@ Eigen::Matrix3d offset_frame(const Eigen::Vector3d& Du, const Eigen::Vector3d& D
 class CageSurface {
  public:
   // controls  #C by 3 control points (finite; #C = family->num_controls())
-  CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Points>& controls);
+  CageSurface(std::shared_ptr<const SurfaceFamily> family, const Eigen::Ref<const Rows3<double>>& controls);
   // Replace the control points (same count), recomputing the patch points.
-  void set_controls(const Eigen::Ref<const Points>& controls);
+  void set_controls(const Eigen::Ref<const Rows3<double>>& controls);
 
   const SurfaceFamily& family() const { return *family_; }
   const std::shared_ptr<const SurfaceFamily>& family_ptr() const { return family_; }
-  const Points& patch_points() const { return patch_points_; }
+  const Rows3<double>& patch_points() const { return patch_points_; }
 
   // Position and partial derivatives at one (face, u, v). Thread-safe.
   void evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du,
@@ -88,12 +88,12 @@ class CageSurface {
   void evaluate(int face, double u, double v, Eigen::Vector3d& P, Eigen::Vector3d& Du, Eigen::Vector3d& Dv,
                 Eigen::Vector3d& Duu, Eigen::Vector3d& Duv, Eigen::Vector3d& Dvv) const;
   // The same for many: faces #N, UV #N by 2; P, Du, Dv #N by 3 (sized here).
-  void evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV, Points& P,
-                Points& Du, Points& Dv) const;
+  void evaluate(const Eigen::Ref<const Eigen::VectorXi>& faces, const Eigen::Ref<const Params>& UV, Rows3<double>& P,
+                Rows3<double>& Du, Rows3<double>& Dv) const;
 
  private:
   std::shared_ptr<const SurfaceFamily> family_;
-  Points patch_points_;
+  Rows3<double> patch_points_;
 };
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

@@ -4,9 +4,9 @@
 // (not welded across face edges: the surface is continuous there, so welding by
 // position is left to the caller); each keeps its face and its (u, v) in that
 // face's [0, 1]^2, which double as per-face UVs (no atlas).
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 //   surface  the cage surface
 //   n        subdivisions per face side (>= 1)
@@ -14,7 +14,7 @@ namespace marionette::osd {
 //   Q        #F n^2 by 4 quads (vertex rows), counter-clockwise about Du x Dv
 //   UV       same rows as V: (u, v) in the vertex's face
 //   faces    same rows as V: the face of each vertex
-void cage_polygonise(const CageSurface& surface, int n, Points& V, Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>& Q,
+void cage_polygonise(const CageSurface& surface, int n, Rows3<double>& V, Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>& Q,
                      Params& UV, Eigen::VectorXi& faces);
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

@@ -1,4 +1,4 @@
-#include "marionette/osd/cage_polygonise.h"
+#include "marionette/cage/cage_polygonise.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include "marionette/error.h"
 
 using namespace marionette;
-using namespace marionette::osd;
-using namespace marionette::osd::testing;
+using namespace marionette::cage;
+using namespace marionette::cage::testing;
 
 // The cube's limit surface is a closed sphere: welded by position, the sampled
 // mesh has V - E + F = 2, so 6 n^2 + 2 distinct vertices. Quads face outwards.
@@ -17,7 +17,7 @@ TEST(CagePolygonise, ClosedSurfaceIsWatertightAndOriented) {
   const auto cage = cube();
   const CageSurface s(cage.family(), cage.points);
   const int n = 5;
-  Points V;
+  Rows3<double> V;
   Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> Q;
   Params UV;
   Eigen::VectorXi faces;
@@ -36,7 +36,7 @@ TEST(CagePolygonise, ClosedSurfaceIsWatertightAndOriented) {
     const Eigen::Vector3d normal = (c - a).cross(d - b), centre = (a + b + c + d) / 4;
     EXPECT_GT(normal.dot(centre), 0) << q;  // outward on a convex closed surface
   }
-  Points P, Du, Dv;
+  Rows3<double> P, Du, Dv;
   s.evaluate(faces, UV, P, Du, Dv);
   EXPECT_EQ((P - V).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_THROW(cage_polygonise(s, 0, V, Q, UV, faces), invalid_input);

@@ -1,15 +1,16 @@
-#include "marionette/osd/catmull_clark_family.h"
+#include "marionette/cage/osd/catmull_clark_family.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "cage_testing.h"
+#include "../cage_testing.h"
 #include "marionette/error.h"
 
 using namespace marionette;
-using namespace marionette::osd;
-using namespace marionette::osd::testing;
+using namespace marionette::cage;
+using namespace marionette::cage::osd;
+using namespace marionette::cage::testing;
 
 namespace {
 

@@ -19,41 +19,9 @@ namespace py = pybind11;
 namespace bind = marionette::bind;
 using marionette::invalid_input;
 using marionette::SkinInfluences;
-using marionette::SkinRows;
 using marionette::SkinTransforms;
 
 namespace {
-
-// A numeric numpy array (or sequence) of exactly `ndim` dimensions; integer
-// dtypes only when `integer`.
-py::array numeric_array(const py::handle& obj, const char* name, int ndim, bool integer) {
-  if (!py::isinstance<py::array>(obj) && !py::isinstance<py::sequence>(obj))
-    throw invalid_input(std::string(name) + ": expected an array");
-  const py::array a = py::array::ensure(obj);
-  if (!a) throw invalid_input(std::string(name) + ": could not read as an array");
-  const char kind = a.dtype().kind();
-  const bool ok = kind == 'i' || kind == 'u' || (!integer && kind == 'f') || a.size() == 0;
-  if (!ok)
-    throw invalid_input(std::string(name) + ": expected " + (integer ? "an integer" : "a numeric") +
-                        " array, got dtype " + std::string(py::str(a.dtype())));
-  if (a.ndim() != ndim)
-    throw invalid_input(std::string(name) + ": expected a " + std::to_string(ndim) + "-d array, got shape " +
-                        bind::shape_string(a));
-  return a;
-}
-
-Eigen::VectorXi int32_vector(const py::array& a, const char* name) {
-  const auto wide = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-  Eigen::VectorXi out(wide.size());
-  const std::int64_t* p = wide.data();
-  for (py::ssize_t i = 0; i < wide.size(); ++i) {
-    if (p[i] < std::numeric_limits<int>::min() || p[i] > std::numeric_limits<int>::max())
-      throw invalid_input(std::string(name) + "[" + std::to_string(i) + "] = " + std::to_string(p[i]) +
-                          " does not fit in 32 bits");
-    out[i] = static_cast<int>(p[i]);
-  }
-  return out;
-}
 
 Eigen::VectorXf float32_vector(const py::array& a) {
   const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
@@ -63,8 +31,8 @@ Eigen::VectorXf float32_vector(const py::array& a) {
 SkinInfluences make_influences(const py::handle& offsets, const py::handle& bones, const py::handle& weights,
                                int bone_count, bool normalize) {
   const bool dense = offsets.is_none();
-  const py::array b = numeric_array(bones, "bones", dense ? 2 : 1, true);
-  const py::array w = numeric_array(weights, "weights", dense ? 2 : 1, false);
+  const py::array b = bind::numeric_array(bones, "bones", dense ? 2 : 1, true);
+  const py::array w = bind::numeric_array(weights, "weights", dense ? 2 : 1, false);
   Eigen::VectorXi off;
   if (dense) {  // (V, k) tables: offsets 0, k, 2k, ...
     if (b.shape(0) != w.shape(0) || b.shape(1) != w.shape(1))
@@ -75,9 +43,9 @@ SkinInfluences make_influences(const py::handle& offsets, const py::handle& bone
     off.resize(b.shape(0) + 1);
     for (Eigen::Index v = 0; v < off.size(); ++v) off[v] = static_cast<int>(v) * k;
   } else {
-    off = int32_vector(numeric_array(offsets, "offsets", 1, true), "offsets");
+    off = bind::int32_vector(bind::numeric_array(offsets, "offsets", 1, true), "offsets");
   }
-  const Eigen::VectorXi bi = int32_vector(b, "bones");
+  const Eigen::VectorXi bi = bind::int32_vector(b, "bones");
   const Eigen::VectorXf wf = float32_vector(w);
   py::gil_scoped_release release;
   return marionette::skin_influences(off, bi, wf, bone_count, normalize);
@@ -98,34 +66,6 @@ struct Matrices {
   Eigen::Map<const SkinTransforms> rows() const { return {batch.array.data(), batch.size(), 16}; }
 };
 Matrices matrices(const py::handle& obj, const char* name) { return {bind::batch<double>(obj, {4, 4}, name)}; }
-
-// The caller's output array for rows shaped like `like`: dtype T, C-contiguous, writeable.
-template <typename T>
-py::array_t<T> output_like(const py::handle& given, const bind::Batch<T>& like, const char* name) {
-  if (given.is_none()) return bind::output<T>(like.size(), {3}, like.single);
-  if (!py::isinstance<py::array>(given)) throw invalid_input(std::string(name) + ": expected a numpy array or None");
-  const auto a = py::reinterpret_borrow<py::array>(given);
-  if (!a.dtype().is(py::dtype::of<T>()))
-    throw invalid_input(std::string(name) + ": expected dtype " + (sizeof(T) == 4 ? "float32" : "float64") +
-                        " like rest, got " + std::string(py::str(a.dtype())));
-  if (!(a.flags() & py::array::c_style) || !a.writeable())
-    throw invalid_input(std::string(name) + ": must be C-contiguous and writeable");
-  const bool shape_ok = like.single ? (a.ndim() == 1 && a.shape(0) == 3)
-                                    : (a.ndim() == 2 && a.shape(0) == like.size() && a.shape(1) == 3);
-  if (!shape_ok)
-    throw invalid_input(std::string(name) + ": expected shape " + bind::shape_string(like.array) + ", got " +
-                        bind::shape_string(a));
-  return py::reinterpret_borrow<py::array_t<T>>(given);
-}
-
-template <typename T>
-Eigen::Map<const SkinRows<T>> rows_of(const bind::Batch<T>& b) {
-  return {b.array.data(), b.size(), 3};
-}
-template <typename T>
-Eigen::Map<SkinRows<T>> rows_of(py::array_t<T>& a, Eigen::Index n) {
-  return {a.mutable_data(), n, 3};
-}
 
 // #V blend factors: a (V,) array, or one number for every vertex.
 template <typename T>
@@ -153,13 +93,17 @@ py::object skin(Kind kind, const py::handle& rest, const py::handle& skin_matric
     throw invalid_input("normals: expected shape " + bind::shape_string(V.array) + ", got " +
                         bind::shape_string(N.array));
   if (!with_normals && !normals_out.is_none()) throw invalid_input("normals_out: given without normals");
-  py::array_t<T> U = output_like<T>(out, V, "out");
-  py::array_t<T> NU = with_normals ? output_like<T>(normals_out, N, "normals_out") : none;
+  // out may be rest and normals_out may be normals (in place); no other sharing.
+  py::array_t<T> U = bind::out_array<T>(out, bind::shape_of(V), {{V.array, "rest", true}, {N.array, "normals"}});
+  py::array_t<T> NU = with_normals ? bind::out_array<T>(normals_out, bind::shape_of(N),
+                                                         {{N.array, "normals", true}, {V.array, "rest"}, {U, "out"}},
+                                                         "normals_out")
+                                   : none;
   const Eigen::Matrix<T, Eigen::Dynamic, 1> b =
       kind == Kind::blend ? blend_factors<T>(blend, V.size()) : Eigen::Matrix<T, Eigen::Dynamic, 1>();
-  const auto Vm = rows_of(V), Nm = rows_of(N);
-  auto Um = rows_of(U, V.size());
-  auto NUm = rows_of(NU, N.size());
+  const auto Vm = bind::rows3(V), Nm = bind::rows3(N);
+  auto Um = bind::rows3(U, V.size());
+  auto NUm = bind::rows3(NU, N.size());
   const auto Mm = M.rows();
   {
     py::gil_scoped_release release;
@@ -200,7 +144,7 @@ released. Raises InvalidInput on bad input (sizes, NaN, non-affine matrices).)do
 
 }  // namespace
 
-void bind_skinning(py::module_& m) {
+void bind_skin(py::module_& m) {
   py::class_<SkinInfluences>(m, "SkinInfluences", R"doc(A checked vertex -> bone influence table
 (compressed rows), made by skin_influences(). Vertex v is influenced by
 bones[offsets[v]:offsets[v+1]] with those weights, sorted by decreasing weight;

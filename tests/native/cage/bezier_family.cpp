@@ -1,4 +1,4 @@
-#include "marionette/osd/bezier_family.h"
+#include "marionette/cage/bezier_family.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include "marionette/math/bezier_patch.h"
 
 using namespace marionette;
-using namespace marionette::osd;
+using namespace marionette::cage;
 
 // Against the library's general-degree Bezier patch (math/bezier_patch.h, a
 // separate implementation) and the corner interpolation property.
@@ -16,7 +16,7 @@ TEST(BezierFamily, MatchesBezierPatchAndInterpolatesCorners) {
   std::mt19937 gen(11);
   std::normal_distribution<double> g;
   const int patches = 5;
-  Points controls(16 * patches, 3);
+  Rows3<double> controls(16 * patches, 3);
   for (Eigen::Index r = 0; r < controls.rows(); ++r) controls.row(r) << g(gen), g(gen), g(gen);
   const CageSurface s(std::make_shared<BezierFamily>(patches), controls);
   std::uniform_real_distribution<double> unit(0, 1);
@@ -73,7 +73,7 @@ TEST(BezierFamily, MatchesBezierPatchAndInterpolatesCorners) {
 TEST(BezierFamily, BadInputThrows) {
   EXPECT_THROW(BezierFamily(0), invalid_input);
   const auto fam = std::make_shared<BezierFamily>(2);
-  EXPECT_THROW(CageSurface(fam, Points::Zero(16, 3)), invalid_input);
+  EXPECT_THROW(CageSurface(fam, Rows3<double>::Zero(16, 3)), invalid_input);
   PatchBasis b;
   EXPECT_THROW(fam->basis(2, 0, 0, b), invalid_input);
 }

@@ -1,4 +1,4 @@
-#include "marionette/osd/cage_bind.h"
+#include "marionette/cage/cage_bind.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include "marionette/error.h"
 
 using namespace marionette;
-using namespace marionette::osd;
-using namespace marionette::osd::testing;
+using namespace marionette::cage;
+using namespace marionette::cage::testing;
 
 namespace {
 
@@ -31,7 +31,7 @@ double sampled_distance(const CageSurface& s, const Eigen::Vector3d& p, int n) {
 TEST(CageBind, SurfacePointsBindWithZeroOffset) {
   const auto cage = cube();
   const CageSurface s(cage.family(), cage.points);
-  const Points on = points_near(s, 300, 0.0, 9);
+  const Rows3<double> on = points_near(s, 300, 0.0, 9);
   const CageBinding b = cage_bind(s, on);
   for (int k = 0; k < on.rows(); ++k) EXPECT_LT(b.offsets.row(k).norm(), 1e-7) << k;
 }
@@ -42,7 +42,7 @@ TEST(CageBind, SurfacePointsBindWithZeroOffset) {
 TEST(CageBind, OffsetsAreClosestPointDistances) {
   const auto cage = torus(6, 5, 0.1, 3);
   const CageSurface s(cage.family(), cage.points);
-  const Points near = points_near(s, 60, 0.3, 10);
+  const Rows3<double> near = points_near(s, 60, 0.3, 10);
   const CageBinding b = cage_bind(s, near);
   for (int k = 0; k < near.rows(); ++k) {
     Eigen::Vector3d P, du, dv;
@@ -63,11 +63,11 @@ TEST(CageBind, OffsetsAreClosestPointDistances) {
 TEST(CageBind, BadInputThrows) {
   const auto cage = cube();
   const CageSurface s(cage.family(), cage.points);
-  Points v = Points::Zero(2, 3);
+  Rows3<double> v = Rows3<double>::Zero(2, 3);
   v(1, 0) = NAN;
   EXPECT_THROW(cage_bind(s, v), invalid_input);
   CageBindOptions o;
   o.grid = 0;
-  EXPECT_THROW(cage_bind(s, Points::Zero(1, 3), o), invalid_input);
-  EXPECT_EQ(cage_bind(s, Points::Zero(0, 3)).faces.size(), 0);
+  EXPECT_THROW(cage_bind(s, Rows3<double>::Zero(1, 3), o), invalid_input);
+  EXPECT_EQ(cage_bind(s, Rows3<double>::Zero(0, 3)).faces.size(), 0);
 }

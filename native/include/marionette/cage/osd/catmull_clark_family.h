@@ -11,13 +11,14 @@
 // Faces are ptex faces (Far::PtexIndices): a quad is one face, an n-gon (also a
 // triangle) is n quad sub-faces, each with (u, v) in [0, 1]^2 from its corner
 // at the n-gon's vertex.
+#include <Eigen/Core>
 #include <array>
 #include <memory>
 #include <vector>
 
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
-namespace marionette::osd {
+namespace marionette::cage::osd {
 
 // Blender's edge or vertex crease (0..1) as an OpenSubdiv sharpness, as Blender's
 // Subdivision Surface modifier converts both (BKE_subdiv_crease_to_sharpness_f,
@@ -49,6 +50,14 @@ class CatmullClarkFamily : public SurfaceFamily {
                      const std::vector<std::array<int, 2>>& crease_edges = {},
                      const std::vector<double>& crease_sharpness = {}, const std::vector<int>& corner_vertices = {},
                      const std::vector<double>& corner_sharpness = {}, const CatmullClarkOptions& options = {});
+  // The same from arrays: crease_edges #E by 2, the others vectors (as above).
+  using IndexPairs = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
+  CatmullClarkFamily(int num_vertices, const Eigen::Ref<const Eigen::VectorXi>& face_sizes,
+                     const Eigen::Ref<const Eigen::VectorXi>& face_vertices,
+                     const Eigen::Ref<const IndexPairs>& crease_edges,
+                     const Eigen::Ref<const Eigen::VectorXd>& crease_sharpness,
+                     const Eigen::Ref<const Eigen::VectorXi>& corner_vertices,
+                     const Eigen::Ref<const Eigen::VectorXd>& corner_sharpness, const CatmullClarkOptions& options = {});
   ~CatmullClarkFamily() override;
 
   int num_faces() const override;
@@ -67,4 +76,4 @@ class CatmullClarkFamily : public SurfaceFamily {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage::osd

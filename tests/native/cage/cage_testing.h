@@ -1,18 +1,20 @@
 #pragma once
-// Cage fixtures shared by the osd tests.
+// Cage fixtures shared by the cage tests.
 #include <Eigen/Geometry>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
 
-#include "marionette/osd/catmull_clark_family.h"
+#include "marionette/cage/osd/catmull_clark_family.h"
 
-namespace marionette::osd::testing {
+namespace marionette::cage::testing {
+
+using osd::CatmullClarkFamily;
 
 struct PolygonCage {
   std::vector<int> sizes, verts;
-  Points points;
+  Rows3<double> points;
   std::shared_ptr<CatmullClarkFamily> family(const std::vector<std::array<int, 2>>& creases = {},
                                              const std::vector<double>& sharpness = {}) const {
     return std::make_shared<CatmullClarkFamily>(int(points.rows()), sizes, verts, creases, sharpness);
@@ -73,10 +75,10 @@ inline Eigen::Matrix3d random_rotation(std::mt19937& gen) {
 }
 
 // Points scattered within `spread` of random surface points of `surface`.
-inline Points points_near(const CageSurface& surface, int count, double spread, unsigned seed) {
+inline Rows3<double> points_near(const CageSurface& surface, int count, double spread, unsigned seed) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> unit(0, 1), off(-spread, spread);
-  Points out(count, 3);
+  Rows3<double> out(count, 3);
   for (int k = 0; k < count; ++k) {
     Eigen::Vector3d P, Du, Dv;
     surface.evaluate(int(unit(gen) * surface.family().num_faces()) % surface.family().num_faces(), unit(gen),
@@ -86,4 +88,4 @@ inline Points points_near(const CageSurface& surface, int count, double spread, 
   return out;
 }
 
-}  // namespace marionette::osd::testing
+}  // namespace marionette::cage::testing

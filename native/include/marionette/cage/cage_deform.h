@@ -11,11 +11,10 @@
 // stay small. Parallel over vertices (marionette/parallel.h).
 #include <vector>
 
-#include "marionette/osd/cage_bind.h"
+#include "marionette/cage/cage_bind.h"
+#include "marionette/rows.h"
 
-namespace marionette::osd {
-
-using FloatPoints = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
+namespace marionette::cage {
 
 // Cache every vertex's patch lookup for `family` in `refs` (#V).
 // Throws invalid_input for a face outside the family.
@@ -28,14 +27,14 @@ void cage_prepare(const SurfaceFamily& family, const CageBinding& binding,
 //   out      #V by 3 deformed positions (#V = binding size; float32)
 // Throws invalid_input on a size mismatch or a face outside the family.
 void cage_deform(const CageSurface& surface, const CageBinding& binding,
-                 const std::vector<SurfaceFamily::PatchRef>& refs, Eigen::Ref<FloatPoints> out);
+                 const std::vector<SurfaceFamily::PatchRef>& refs, Eigen::Ref<Rows3<float>> out);
 
 // The displacement of the bound points added to other positions, in one pass:
 //   out = base + w (p' - reference)
 //   base, reference  #V by 3 (reference: usually cage_deform at the rest cage)
 //   weights          #V per-vertex factors, or nullptr for all ones
 void cage_displace(const CageSurface& surface, const CageBinding& binding,
-                   const std::vector<SurfaceFamily::PatchRef>& refs, const Eigen::Ref<const FloatPoints>& base,
-                   const Eigen::Ref<const FloatPoints>& reference, const float* weights, Eigen::Ref<FloatPoints> out);
+                   const std::vector<SurfaceFamily::PatchRef>& refs, const Eigen::Ref<const Rows3<float>>& base,
+                   const Eigen::Ref<const Rows3<float>>& reference, const float* weights, Eigen::Ref<Rows3<float>> out);
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

@@ -7,9 +7,9 @@
 // row 16 f + 4 i + j holds b_f,ij (i along u, as math/bezier_patch.h), so
 // #C = 16 #patches and the patch points are the control points (identity map).
 // Patches do not share points: continuity across patches is the caller's.
-#include "marionette/osd/cage_surface.h"
+#include "marionette/cage/cage_surface.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 class BezierFamily : public SurfaceFamily {
  public:
@@ -26,4 +26,4 @@ class BezierFamily : public SurfaceFamily {
   SparseRows identity_;
 };
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

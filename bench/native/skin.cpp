@@ -15,13 +15,13 @@
 
 namespace {
 
-using marionette::SkinRows;
+using marionette::Rows3;
 using marionette::SkinTransforms;
 
 constexpr Eigen::Index kVertices = 1 << 20;
 
 struct Scene {
-  SkinRows<float> V, N, U, NU;
+  Rows3<float> V, N, U, NU;
   SkinTransforms M;
   marionette::SkinInfluences W;
   Eigen::VectorXf blend;
@@ -32,9 +32,9 @@ Scene make_scene(int bones, int k, bool normals, bool nonrigid) {
   std::uniform_real_distribution<double> unit(-1, 1);
   std::uniform_int_distribution<int> pick(0, bones - 1), count(1, 8);
   Scene s;
-  s.V = SkinRows<float>::NullaryExpr(kVertices, 3, [&] { return float(unit(gen)); });
+  s.V = Rows3<float>::NullaryExpr(kVertices, 3, [&] { return float(unit(gen)); });
   s.U.resize(kVertices, 3);
-  s.N = normals ? s.V.rowwise().normalized().eval() : SkinRows<float>(0, 3);
+  s.N = normals ? s.V.rowwise().normalized().eval() : Rows3<float>(0, 3);
   s.NU.resize(s.N.rows(), 3);
   s.M.resize(bones, 16);
   for (int b = 0; b < bones; ++b) {

@@ -1,4 +1,4 @@
-#include "marionette/osd/cage_bind.h"
+#include "marionette/cage/cage_bind.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/QR>
@@ -10,9 +10,10 @@
 #include <queue>
 
 #include "marionette/error.h"
+#include "../first_nonfinite.h"
 #include "marionette/parallel.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 namespace {
 
@@ -197,8 +198,8 @@ double CageLocator::closest(const Eigen::Vector3d& p, int& face, double& u, doub
   return best;
 }
 
-CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
-  require(vertices.allFinite(), "cage bind: vertices contain NaN or infinite values");
+CageBinding CageLocator::bind(const Eigen::Ref<const Rows3<double>>& vertices) const {
+  detail::require_finite_rows(vertices, "cage bind", "vertices");
   const Eigen::Index n = vertices.rows();
   CageBinding out;
   out.faces.resize(n);
@@ -221,9 +222,9 @@ CageBinding CageLocator::bind(const Eigen::Ref<const Points>& vertices) const {
   return out;
 }
 
-CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Points>& vertices,
+CageBinding cage_bind(const CageSurface& surface, const Eigen::Ref<const Rows3<double>>& vertices,
                       const CageBindOptions& options) {
   return CageLocator(surface, options).bind(vertices);
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage

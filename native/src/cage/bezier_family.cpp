@@ -1,11 +1,11 @@
-#include "marionette/osd/bezier_family.h"
+#include "marionette/cage/bezier_family.h"
 
 #include <algorithm>
 
 #include "marionette/error.h"
 #include "marionette/math/bernstein.h"
 
-namespace marionette::osd {
+namespace marionette::cage {
 
 BezierFamily::BezierFamily(int num_patches) : num_patches_(num_patches) {
   require(num_patches >= 1, "bezier cage: needs at least one patch");
@@ -48,4 +48,4 @@ void BezierFamily::basis(int face, double u, double v, PatchBasis& b, bool secon
     }
 }
 
-}  // namespace marionette::osd
+}  // namespace marionette::cage
