@@ -45,7 +45,8 @@ class MARIONETTE_OT_ik_add(bpy.types.Operator):
     chain_length: IntProperty(name="Chain Length", default=0, min=0,
                               description="Bones in the chain, counting the tip; 0: up to the root")
     solver: EnumProperty(name="Solver", items=SOLVERS, default='DLS')
-    iterations: IntProperty(name="Iterations", default=100, min=1, soft_max=1000)
+    iterations: IntProperty(name="Iterations", default=0, min=0, soft_max=1000,
+                            description="Most iterations of one solve; 0: automatic (see properties.iteration_cap)")
     tolerance: FloatProperty(name="Tolerance", default=1e-5, min=0.0, precision=6)
     pole_angle: FloatProperty(name="Pole Angle", default=0.0, subtype='ANGLE')
 

@@ -17,6 +17,26 @@ SOLVERS = [
 ]
 
 
+# Automatic iteration caps (iterations = 0): (base, per bone), a function of the solver
+# and the chain's length only, never of time, so renders and bakes give the same frames
+# on every machine. A solve that reaches stops at the tolerance, so only targets it
+# cannot reach (limits) pay for the cap. Measured to a 1e-5 tolerance on straight chains
+# 4 long, 100 random reachable targets: CCD took at most 637 sweeps on 10 bones and 878
+# on 40 (its sweeps are cheap: 2000 on 40 bones take ~25 ms), DLS, PINV and SDLS at most
+# 15 iterations on 40 bones. tests/blender/ik/test_ik_defaults.py tests the defaults.
+AUTO_ITERATIONS = {'CCD': (1000, 50), 'DLS': (100, 5), 'PINV': (100, 5), 'SDLS': (100, 5), 'LIMB': (1, 0)}
+
+
+def iteration_cap(chain, bones):
+    """The most iterations of one solve of `chain` with `bones` bones: its Iterations,
+    or when that is 0 (automatic, the default) max(base, per_bone * bones) of
+    AUTO_ITERATIONS for its solver."""
+    if chain.iterations > 0:
+        return chain.iterations
+    base, per_bone = AUTO_ITERATIONS[chain.solver]
+    return max(base, per_bone * bones)
+
+
 def _changed(self, context):
     # Every setting is part of the chain's signature (solve.py); tagging the armature
     # brings the depsgraph update that re-solves (setting a property alone does not).
@@ -44,8 +64,9 @@ class MarionetteIKChain(bpy.types.PropertyGroup):
                                    ('Z', "Z", "The middle joint bends about its Z axis")],
                             description="Limb solver: the lower bone's hinge axis")
     solver: EnumProperty(update=_changed, name="Solver", items=SOLVERS, default='DLS')
-    iterations: IntProperty(update=_changed, name="Iterations", default=100, min=1, soft_max=1000,
-                            description="Most iterations of one solve (CCD: sweeps)")
+    iterations: IntProperty(update=_changed, name="Iterations", default=0, min=0, soft_max=1000,
+                            description="Most iterations of one solve (CCD: sweeps); 0: automatic, "
+                                        "enough for the chain's length and solver")
     tolerance: FloatProperty(update=_changed, name="Tolerance", default=1e-5, min=0.0, soft_max=0.01, precision=6,
                              description="Stop once the tip is this close to the target")
     rest_pull: FloatProperty(update=_changed, name="Rest Pull", default=0.0, min=0.0, max=1.0,

@@ -14,6 +14,7 @@ from mathutils import Matrix, Vector
 from .. import native
 from ..stack.evaluation_context import evaluated
 from . import pose, rig
+from .properties import iteration_cap
 
 JACOBIAN_METHODS = {'DLS': "dls", 'PINV': "right_pinv", 'SDLS': "sdls"}
 TRAJECTORY_SOLVERS = dict(JACOBIAN_METHODS, CCD="ccd", LIMB="limb")
@@ -93,7 +94,8 @@ def prepare(state, chain):
     if chain.solver in JACOBIAN_METHODS:
         options = native.JacobianOptions()
         options.method = JACOBIAN_METHODS[chain.solver]
-        options.iterations, options.tolerance, options.rest_pull = chain.iterations, chain.tolerance, chain.rest_pull
+        options.iterations = iteration_cap(chain, state.model.bones)
+        options.tolerance, options.rest_pull = chain.tolerance, chain.rest_pull
         # Every solve starts from rest (or straightened): no path to follow, so the whole error
         # is one step; backtracking halves steps that overshoot (~10% fewer iterations).
         options.max_target_step = MAX_TARGET_STEP
@@ -119,7 +121,8 @@ def solve_native(state, chain, target, pole):
         if state.connected and not (state.settings["lock_ik_%s"].any() or state.settings["use_ik_limit_%s"].any()):
             return _Straight(model, start, target)  # already the best pose there is
     if solver == 'CCD':
-        return native.solve_ccd(model, target, start, iterations=chain.iterations, tolerance=chain.tolerance)
+        return native.solve_ccd(model, target, start, iterations=iteration_cap(chain, model.bones),
+                                tolerance=chain.tolerance)
     return jacobian.solve(target, start)
 
 
@@ -282,7 +285,7 @@ def trajectory(obj, index, samples, max_step=0.05):
             poles.append((to_first @ Vector(pole))[:])
     out = native.follow_trajectory(rig.model(first, st.rest, st.lengths, st.settings), np.array(targets),
                                    solver=TRAJECTORY_SOLVERS[chain.solver], max_step=max_step,
-                                   iterations=chain.iterations, tolerance=chain.tolerance,
+                                   iterations=iteration_cap(chain, len(st.lengths)), tolerance=chain.tolerance,
                                    rest_pull=chain.rest_pull, poles=np.array(poles) if poles else None,
                                    bend_axis=chain.bend_axis, pole_angle=chain.pole_angle)
     return out["angles"], out["error"]
