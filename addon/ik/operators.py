@@ -4,6 +4,7 @@ import types
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
+from ..util import Progress
 from . import handlers, pose, rig, solve
 from .properties import SOLVERS
 
@@ -140,23 +141,6 @@ class MARIONETTE_OT_ik_remove(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class _Progress:
-    """window_manager progress when there is a window, and a console line either way."""
-
-    def __init__(self, context, total):
-        self.wm = context.window_manager if context.window is not None else None
-        if self.wm:
-            self.wm.progress_begin(0, total)
-
-    def update(self, done):
-        if self.wm:
-            self.wm.progress_update(done)
-
-    def end(self):
-        if self.wm:
-            self.wm.progress_end()
-
-
 class MARIONETTE_OT_ik_bake(bpy.types.Operator):
     """Key the solved rotations of the armature's IK chains over a frame range"""
     bl_idname = "marionette.ik_bake"
@@ -199,7 +183,8 @@ class MARIONETTE_OT_ik_bake(bpy.types.Operator):
             return {'CANCELLED'}
         frames = list(range(self.frame_start, self.frame_end + 1, self.step))
         frame0 = scene.frame_current
-        progress = _Progress(context, len(frames) * (2 if self.method == 'TRAJECTORY' else 1))
+        progress = Progress(context, len(frames) * (2 if self.method == 'TRAJECTORY' else 1),
+                            "ik_bake %s" % obj.name, lines=10)
         try:
             states = self._solve_frames(obj, scene, chains, frames, progress)
             if self.method == 'TRAJECTORY':
