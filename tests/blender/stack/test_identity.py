@@ -149,6 +149,32 @@ def test_a_duplicated_object_evaluates_its_own_stack(two_ffds, how):
     assert set(cache._objects) == {"Away", original}  # the old names' entries were dropped, not kept
 
 
+def _local_sphere(resolution, reshape=False):
+    """A new file holding a local "Sphere" with an FFD of its own (a bent lattice)."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+    local = bpy.context.active_object
+    local.name = "Sphere"
+    if reshape:
+        for v in local.data.vertices:  # the same vertex count, another rest shape
+            v.co = v.co * 0.8 + Vector((0.0, 0.0, 0.1))
+    assert bpy.ops.marionette.ffd_add(resolution=resolution) == {'FINISHED'}
+    lattice = local.marionette.deformers[0].control
+    bend(lattice, dx=-0.5)
+    return local, lattice
+
+
+def _bring_in(path, link):
+    """The library's "Sphere" appended or linked into the scene, with its lattices."""
+    with bpy.data.libraries.load(path, link=link) as (source, target):
+        target.objects = ["Sphere"]
+    obj = target.objects[0]
+    bpy.context.scene.collection.objects.link(obj)
+    for d in obj.marionette.deformers:
+        bpy.context.scene.collection.objects.link(d.control)
+    return obj
+
+
 def test_an_appended_object_keeps_its_stack(two_ffds, tmp_path):
     obj, first, second = two_ffds
     uids = [d.uid for d in obj.marionette.deformers]
@@ -156,20 +182,9 @@ def test_an_appended_object_keeps_its_stack(two_ffds, tmp_path):
     path = str(tmp_path / "library.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     # Into a file that already has a "Sphere" with a stack of its own (another lattice).
-    bpy.ops.wm.read_homefile(use_empty=True)
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
-    local = bpy.context.active_object
-    local.name = "Sphere"
-    assert bpy.ops.marionette.ffd_add(resolution=(2, 2, 2)) == {'FINISHED'}
-    local_lat = local.marionette.deformers[0].control
-    bend(local_lat, dx=-0.5)
+    local, local_lat = _local_sphere((2, 2, 2))
     local_uid = local.marionette.deformers[0].uid
-    with bpy.data.libraries.load(path, link=False) as (source, target):
-        target.objects = ["Sphere"]
-    appended = target.objects[0]
-    bpy.context.scene.collection.objects.link(appended)
-    for d in appended.marionette.deformers:
-        bpy.context.scene.collection.objects.link(d.control)
+    appended = _bring_in(path, link=False)
     assert appended != local and appended.name != "Sphere"
     assert [d.uid for d in appended.marionette.deformers] == uids
     bpy.context.view_layer.update()
@@ -206,21 +221,8 @@ def test_a_linked_object_of_a_local_name_keeps_its_own_state(two_ffds, tmp_path)
     bpy.context.scene.frame_set(1)
     path = str(tmp_path / "library.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
-    bpy.ops.wm.read_homefile(use_empty=True)
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
-    local = bpy.context.active_object
-    local.name = "Sphere"
-    for v in local.data.vertices:  # the same vertex count, another rest shape
-        v.co = v.co * 0.8 + Vector((0.0, 0.0, 0.1))
-    assert bpy.ops.marionette.ffd_add(resolution=(3, 3, 3)) == {'FINISHED'}
-    local_lat = local.marionette.deformers[0].control
-    bend(local_lat, dx=-0.5)
-    with bpy.data.libraries.load(path, link=True) as (source, target):
-        target.objects = ["Sphere"]
-    linked = target.objects[0]
-    bpy.context.scene.collection.objects.link(linked)
-    for d in linked.marionette.deformers:
-        bpy.context.scene.collection.objects.link(d.control)
+    local, local_lat = _local_sphere((3, 3, 3), reshape=True)
+    linked = _bring_in(path, link=True)
     assert linked.name == local.name and linked.name_full != local.name_full
     lats = [d.control for d in linked.marionette.deformers]
     assert lats[0].animation_data is not None and lats[0].library is not None
