@@ -69,10 +69,10 @@ def solve_rig(obj, time):
         root = rig.root_frame(arm, obj_.pose.bones[state.bones[0]], posed)
         return root, (solve._settings_key(chain), tuple(map(tuple, root)), target, pole)
 
-    posed = solve._Posed()
+    posed, keys = solve._Posed(), {}
     try:
         for index in solve._order(obj):
-            if solve.update_chain(obj, index, posed=posed, goals=goals) is None and \
+            if solve.update_chain(obj, index, posed=posed, goals=goals, keys=keys) is None and \
                     obj.marionette_ik.chains[index].enabled:
                 return False
             rig_predict.forget(memo, obj)  # (its bones may have moved: a later goal may hang there)

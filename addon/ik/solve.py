@@ -141,13 +141,15 @@ def _set_status(chain, error=None, iterations=None, problem=""):
         chain["iterations_used"] = int(iterations)
 
 
-def update_chain(obj, index, force=False, pose_unchanged=False, posed=None, goals=None):
+def update_chain(obj, index, force=False, pose_unchanged=False, posed=None, goals=None, keys=None):
     """Solve chain `index` of armature obj if anything changed; returns its _State or None.
     pose_unchanged: the depsgraph says obj itself was not updated (no pose or setting
     change, no write of ours), so its bones need not be read again. posed: the pose matrices
     of chains solved before this one (see rig.root_frame); this one's are added.
     goals: instead of _goals (Blender's evaluation), the goals predicted before Blender
-    evaluates a frame (ik/prepare.py); the signature solved is kept in _predicted."""
+    evaluates a frame (ik/prepare.py); the signature solved is kept in _predicted.
+    keys: a dict shared by the chains of one pass over obj, for rig.armature_key (our
+    writes change rotations only, never a field of the key)."""
     posed = _Posed() if posed is None else posed
     chain = obj.marionette_ik.chains[index]
     key = (obj.name_full, index)
@@ -155,7 +157,7 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None, goal
         _states.pop(key, None)
         return None
     try:
-        state = _chain_state(obj, chain, _states.get(key), pose_unchanged)
+        state = _chain_state(obj, chain, _states.get(key), pose_unchanged, keys)
     except rig.ChainError as ex:
         return _fail(key, chain, str(ex))
     if goals is None:
@@ -211,13 +213,19 @@ def _fail(key, chain, problem):
     return None
 
 
-def _chain_state(obj, chain, state, pose_unchanged):
+def _chain_state(obj, chain, state, pose_unchanged, keys=None):
     """The chain's _State: `state` when its bones are the same, else a new one read from the
     bones. Raises rig.ChainError when the bones or goals can't be solved."""
     if pose_unchanged and state is not None and state.rest_key is not None:
         rest_key = state.rest_key
     else:
-        rest_key = (rig.armature_key(obj), chain.tip, chain.chain_length, chain.solver)
+        if keys is None:
+            armature = rig.armature_key(obj)
+        else:
+            armature = keys.get(obj.name_full)
+            if armature is None:
+                armature = keys[obj.name_full] = rig.armature_key(obj)
+        rest_key = (armature, chain.tip, chain.chain_length, chain.solver)
         if state is not None and not rig.same_chain(obj, state.bones, chain.chain_length):
             state.rest_key = None  # reparented in Edit Mode
     if state is not None and state.rest_key == rest_key:  # the same bones: only the goals to check
@@ -336,9 +344,9 @@ def update(obj, force=False, pose_unchanged=False):
     if obj.mode == 'EDIT':  # bones are being rebuilt
         forget_rest(obj)
         return False
-    posed = _Posed()
+    posed, keys = _Posed(), {}
     for index in _order(obj):
-        update_chain(obj, index, force, pose_unchanged, posed)
+        update_chain(obj, index, force, pose_unchanged, posed, keys=keys)
     return posed.wrote
 
 
