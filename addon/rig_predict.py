@@ -79,7 +79,8 @@ def _read_curves(id_data):
 
 
 def _values(owner, path, curves, time):
-    """owner.<path> at time: each animated component from its F-curve (float32 as stored)."""
+    """owner.<path> at time: each animated component from its F-curve (float32 as stored).
+    owner: an RNA struct, or a _Channels row (the same floats, read in one batch)."""
     value = list(getattr(owner, path))
     for i, fc in curves.get(path, {}).items():
         if i < len(value):
@@ -157,10 +158,43 @@ def world(obj, time, memo=None, _depth=0):
     return local
 
 
-def _bone_basis(pb, curves, time):
+def _bone_basis(pb, curves, time, row=None):
     mode = pb.rotation_mode
-    return _compose(_rotation(pb, "", curves, time, mode), _values(pb, "scale", curves, time),
-                    _values(pb, "location", curves, time))
+    owner = pb if row is None else row
+    return _compose(_rotation(owner, "", curves, time, mode), _values(owner, "scale", curves, time),
+                    _values(owner, "location", curves, time))
+
+
+_BONE_FIELDS = (("location", 3), ("rotation_euler", 3), ("rotation_quaternion", 4),
+                ("rotation_axis_angle", 4), ("scale", 3))
+
+
+class _Channels:
+    """Every pose bone's channel values, one foreach_get per field (float32, as getattr gives
+    them); row(name) stands in for the pose bone in _values."""
+
+    def __init__(self, arm):
+        bones = arm.pose.bones
+        n = len(bones)
+        self.index = {name: i for i, name in enumerate(bones.keys())}
+        self.fields = {}
+        for field, width in _BONE_FIELDS:
+            buf = np.empty(n * width, dtype=np.float32)
+            bones.foreach_get(field, buf)
+            self.fields[field] = buf.reshape(n, width).tolist()
+
+    def row(self, name):
+        return _Row(self.fields, self.index[name])
+
+
+class _Row:
+    __slots__ = ("fields", "i")
+
+    def __init__(self, fields, i):
+        self.fields, self.i = fields, i
+
+    def __getattr__(self, path):
+        return self.fields[path][self.i]
 
 
 def pose(arm, time, names=None, memo=None):
@@ -185,6 +219,12 @@ def pose(arm, time, names=None, memo=None):
             memo[("bones", arm.name_full)] = by_bone
     out = {} if memo is None else memo.setdefault(("pose", arm.name_full), {})
     bones = arm.pose.bones
+    rest_of, inv_rest_of = rests(arm, memo)
+    channels = None
+    if memo is not None and (names is None or len(names) > 2):  # (a few bones: getattr is cheaper)
+        channels = memo.get(("channels", arm.name_full))
+        if channels is None:
+            channels = memo[("channels", arm.name_full)] = _Channels(arm)
 
     def place(pb):
         found = out.get(pb.name)
@@ -195,15 +235,16 @@ def pose(arm, time, names=None, memo=None):
             raise Decline("bone %s has constraints" % pb.name)
         if b.bbone_segments > 1:
             raise Decline("bone %s is a B-Bone" % pb.name)
-        rest = matrix_rows(b.matrix_local)
-        basis = _bone_basis(pb, by_bone.get(pb.name, {}), time)
-        if pb.parent is None:
+        rest = rest_of[pb.name]
+        basis = _bone_basis(pb, by_bone.get(pb.name, {}), time, None if channels is None else channels.row(pb.name))
+        parent = pb.parent
+        if parent is None:
             m = rest @ basis
         else:
             if b.inherit_scale != 'FULL' or not b.use_inherit_rotation or not b.use_local_location \
                     or b.use_relative_parent:
                 raise Decline("bone %s does not inherit as Blender's default does" % pb.name)
-            m = place(pb.parent) @ np.linalg.inv(matrix_rows(b.parent.matrix_local)) @ rest @ basis
+            m = place(parent) @ inv_rest_of[parent.name] @ rest @ basis
         out[pb.name] = m
         return m
 
@@ -212,6 +253,32 @@ def pose(arm, time, names=None, memo=None):
     return out
 
 
+_rests = {}  # armature data name_full -> (its bones' names and rest bytes, rests, inverses)
+
+
+def rests(arm, memo=None):
+    """({bone name: rest matrix_local (float64 4 x 4)}, {bone name: its inverse}) of armature
+    object arm. They change only in Edit Mode, so they are kept while the bones' names and
+    matrix_local floats (one foreach_get, the key) are the same (memo: checked once a pass)."""
+    data = arm.data
+    found = None if memo is None else memo.get(("rests", data.name_full))
+    if found is not None:
+        return found
+    bones = data.bones
+    flat = np.empty(len(bones) * 16, dtype=np.float32)
+    bones.foreach_get("matrix_local", flat)
+    key = "|".join(bones.keys()).encode() + flat.tobytes()
+    kept = _rests.get(data.name_full)
+    if kept is None or kept[0] != key:
+        rest = {b.name: matrix_rows(b.matrix_local) for b in bones}
+        kept = _rests[data.name_full] = (key, rest, {n: np.linalg.inv(m) for n, m in rest.items()})
+    found = kept[1:]
+    if memo is not None:
+        memo[("rests", data.name_full)] = found
+    return found
+
+
 def forget(memo, arm):
     """arm's pose channels were written: its bones' poses in memo are stale."""
     memo.pop(("pose", arm.name_full), None)
+    memo.pop(("channels", arm.name_full), None)

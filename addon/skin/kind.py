@@ -17,7 +17,6 @@ from ..stack import cache, handlers
 from ..stack.evaluation_context import EvaluationContext
 from ..stack.kinds import DeformerKind
 from . import binding, correctives
-from ..util import matrix_rows
 from .settings import MarionetteSkinBone, MarionetteSkinCorrective, MarionetteSkinSettings
 
 
@@ -91,8 +90,8 @@ class SkinKind(DeformerKind):
             return False
         P = np.array([pose[n] for n in names])
         if s.bind_space != 'WORLD':  # P_i L_i^-1, Blender's matrix_channel
-            bones = arm.data.bones
-            P = P @ np.linalg.inv(np.array([matrix_rows(bones[n].matrix_local) for n in names]))
+            inv = rig_predict.rests(arm, memo)[1]
+            P = P @ np.array([inv[n] for n in names])
         cache.deformer(obj, deformer)["pending"] = (names,) + binding.from_pose(
             s, P, Matrix(arm_world.tolist()), Matrix(mesh_world.tolist()))
         return True
