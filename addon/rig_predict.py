@@ -79,8 +79,7 @@ def _read_curves(id_data):
 
 
 def _values(owner, path, curves, time):
-    """owner.<path> at time: each animated component from its F-curve (float32 as stored).
-    owner: an RNA struct, or a _Channels row (the same floats, read in one batch)."""
+    """owner.<path> at time: each animated component from its F-curve (float32 as stored)."""
     value = list(getattr(owner, path))
     for i, fc in curves.get(path, {}).items():
         if i < len(value):
@@ -158,43 +157,10 @@ def world(obj, time, memo=None, _depth=0):
     return local
 
 
-def _bone_basis(pb, curves, time, row=None):
+def _bone_basis(pb, curves, time):
     mode = pb.rotation_mode
-    owner = pb if row is None else row
-    return _compose(_rotation(owner, "", curves, time, mode), _values(owner, "scale", curves, time),
-                    _values(owner, "location", curves, time))
-
-
-_BONE_FIELDS = (("location", 3), ("rotation_euler", 3), ("rotation_quaternion", 4),
-                ("rotation_axis_angle", 4), ("scale", 3))
-
-
-class _Channels:
-    """Every pose bone's channel values, one foreach_get per field (float32, as getattr gives
-    them); row(name) stands in for the pose bone in _values."""
-
-    def __init__(self, arm):
-        bones = arm.pose.bones
-        n = len(bones)
-        self.index = {name: i for i, name in enumerate(bones.keys())}
-        self.fields = {}
-        for field, width in _BONE_FIELDS:
-            buf = np.empty(n * width, dtype=np.float32)
-            bones.foreach_get(field, buf)
-            self.fields[field] = buf.reshape(n, width).tolist()
-
-    def row(self, name):
-        return _Row(self.fields, self.index[name])
-
-
-class _Row:
-    __slots__ = ("fields", "i")
-
-    def __init__(self, fields, i):
-        self.fields, self.i = fields, i
-
-    def __getattr__(self, path):
-        return self.fields[path][self.i]
+    return _compose(_rotation(pb, "", curves, time, mode), _values(pb, "scale", curves, time),
+                    _values(pb, "location", curves, time))
 
 
 def pose(arm, time, names=None, memo=None):
@@ -220,11 +186,6 @@ def pose(arm, time, names=None, memo=None):
     out = {} if memo is None else memo.setdefault(("pose", arm.name_full), {})
     bones = arm.pose.bones
     rest_of, inv_rest_of = rests(arm, memo)
-    channels = None
-    if memo is not None and (names is None or len(names) > 2):  # (a few bones: getattr is cheaper)
-        channels = memo.get(("channels", arm.name_full))
-        if channels is None:
-            channels = memo[("channels", arm.name_full)] = _Channels(arm)
 
     def place(pb):
         found = out.get(pb.name)
@@ -236,7 +197,7 @@ def pose(arm, time, names=None, memo=None):
         if b.bbone_segments > 1:
             raise Decline("bone %s is a B-Bone" % pb.name)
         rest = rest_of[pb.name]
-        basis = _bone_basis(pb, by_bone.get(pb.name, {}), time, None if channels is None else channels.row(pb.name))
+        basis = _bone_basis(pb, by_bone.get(pb.name, {}), time)
         parent = pb.parent
         if parent is None:
             m = rest @ basis
@@ -281,4 +242,3 @@ def rests(arm, memo=None):
 def forget(memo, arm):
     """arm's pose channels were written: its bones' poses in memo are stale."""
     memo.pop(("pose", arm.name_full), None)
-    memo.pop(("channels", arm.name_full), None)
