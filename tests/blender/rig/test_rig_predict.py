@@ -113,6 +113,35 @@ def test_poses_are_blenders(rng):
     assert set(rig_predict.pose(arms[0], 3, ["b0"])) == {"b0"}  # a root alone: no other bone
 
 
+def test_poses_follow_edit_mode_changes(rng):
+    """The rests are cached per armature: moving, reparenting or renaming bones in Edit Mode
+    after a prediction must show in the next one."""
+    scene = bpy.context.scene
+    arm = _armature("edited", rng)
+
+    def check(f):
+        predicted = rig_predict.pose(arm, f, None, {})
+        _set_frame(scene, f)
+        evaluated = arm.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        assert set(predicted) == {pb.name for pb in evaluated.pose.bones}
+        for pb in evaluated.pose.bones:
+            _close(predicted[pb.name], pb.matrix, "%s at %g" % (pb.name, f))
+
+    check(7.5)
+    make_active(arm)
+    for edit in range(3):
+        bpy.ops.object.mode_set(mode='EDIT')
+        bones = arm.data.edit_bones
+        if edit == 0:  # move a parent bone's rest
+            bones["b0"].head = (np.array(bones["b0"].head) + (0.4, -0.2, 0.3)).tolist()
+        elif edit == 1:  # reparent, rests unchanged
+            bones["b5"].parent = bones["b1"] if bones["b5"].parent != bones["b1"] else bones["b2"]
+        else:  # rename (the action's paths follow the bone)
+            bones["b3"].name = "renamed"
+        bpy.ops.object.mode_set(mode='OBJECT')
+        check(13.0 + edit)
+
+
 def _declines(fn, *args):
     with pytest.raises(rig_predict.Decline):
         fn(*args)
