@@ -1,0 +1,19 @@
+"""Motion capture: BVH and ASF/AMC import and export, retargeting and keyframe reduction."""
+import importlib
+
+# Submodules in registration order, each with register()/unregister(). ui comes first:
+# the other parts hang their sub-panels under its Mocap panel.
+_submodule_names = ("ui",)
+_registered = []
+
+
+def register():
+    for name in _submodule_names:
+        module = importlib.import_module("." + name, __name__)
+        module.register()
+        _registered.append(module)
+
+
+def unregister():
+    while _registered:
+        _registered.pop().unregister()
