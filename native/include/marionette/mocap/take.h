@@ -41,4 +41,15 @@ struct take {
   Motion motion;                               // #frames by #channels (sum of the lists' sizes)
 };
 
+// "Xposition" ... "Zrotation", BVH's spelling of a channel.
+const char* channel_name(channel c);
+
+// Throws invalid_input unless `t` is one consistent take: J >= 1 joints with unique
+// non-empty one-line names, parents before children, every per-joint array of
+// length J, no channel twice in a joint, channel_start the running sum of the
+// channel counts, motion with >= 1 frame and exactly that many columns, unit
+// axes, a positive frame time, and every number finite (end_sites rows: finite
+// or all NaN). The message names the first offending joint or frame.
+void check_take(const take& t);
+
 }  // namespace marionette
