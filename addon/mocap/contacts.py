@@ -1,0 +1,264 @@
+"""Foot (and hand) contacts for retargeting: found where the source's end effector is slow
+and low, stored on the target as editable frame ranges (obj.marionette_retarget.contacts),
+then held in place on the target by Marionette's native two-bone limb IK
+(marionette.native.solve_limb), so that planted feet do not skate.
+
+A contact holds its effector (the foot's head, the ankle; the hand's head, the wrist) at the
+mean of its retargeted positions over the range, easing in and out over `blend` frames
+around it. The limb (thigh and shin, upper arm and forearm) is solved in armature space on a
+chain built from its retargeted pose each frame, with the hinge axis the limb's own bend
+axis (not the bone's roll), so only the bend and the swing change; the effector keeps its
+retargeted world rotation.
+"""
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, IntProperty, StringProperty
+
+from .. import native
+
+SPEED = 0.5       # leg lengths per second
+HEIGHT = 0.1      # leg lengths above the effector's lowest
+MIN_FRAMES = 3
+BLEND = 3
+
+
+class ContactError(ValueError):
+    pass
+
+
+class MarionetteContact(bpy.types.PropertyGroup):
+    bone: StringProperty(name="Bone", description="Target effector bone (a foot or a hand) held in place")
+    frame_start: IntProperty(name="Start", description="First frame of the contact")
+    frame_end: IntProperty(name="End", description="Last frame of the contact")
+    enabled: BoolProperty(name="Enabled", default=True)
+
+
+def limbs(tgt, pairs, hands=False):
+    """{target effector index: (source bone name, upper index, lower index, role)} for
+    the mapped feet (and hands) with a two-bone limb above them: the nearest ancestors with
+    the shin/forearm and thigh/upper-arm roles, else the parent and grandparent."""
+    from .retarget import _role
+    wanted = {"foot": ("shin", "thigh")}
+    if hands:
+        wanted["hand"] = ("forearm", "upper_arm")
+    role = {tgt.index[t]: (_role(t, s) or ("", ""))[0] for s, t in pairs}
+    out = {}
+    for s, t in pairs:
+        j = tgt.index[t]
+        if role[j] not in wanted:
+            continue
+        lower = _ancestor(tgt, j, role, wanted[role[j]][0])
+        upper = _ancestor(tgt, lower, role, wanted[role[j]][1]) if lower >= 0 else -1
+        if upper >= 0:
+            out[j] = (s, upper, lower, role[j])
+    return out
+
+
+def _ancestor(rig, j, role, name):
+    p, steps = rig.parent[j], 0
+    while p >= 0 and steps < 3:
+        if role.get(p) == name:
+            return p
+        p, steps = rig.parent[p], steps + 1
+    return rig.parent[j]
+
+
+def detect(positions, fps, scale, speed=SPEED, height=HEIGHT, min_frames=MIN_FRAMES):
+    """[(first, last)] frame-index ranges (inclusive) where the effector at world positions
+    (F, 3) moves slower than `speed` and stays within `height` of its lowest (Z up), both
+    in units of `scale` (the leg length), for at least min_frames frames."""
+    if len(positions) < 2:
+        return []
+    v = np.linalg.norm(np.gradient(positions, axis=0), axis=-1) * fps / scale
+    h = (positions[:, 2] - positions[:, 2].min()) / scale
+    on = np.concatenate([[False], (v <= speed) & (h <= height), [False]])
+    edges = np.flatnonzero(on[1:] != on[:-1])
+    return [(int(a), int(b) - 1) for a, b in zip(edges[0::2], edges[1::2]) if b - a >= min_frames]
+
+
+def _frames(A, B, C, fallback):
+    """Chain frames of a limb with root A, middle B, end C ((K, 3) each): F0 (K, 3, 3) with
+    Y along A->B and X the bend axis, the bend angle phi (K,) about X, and the lengths."""
+    l0 = np.linalg.norm(B - A, axis=-1)
+    l1 = np.linalg.norm(C - B, axis=-1)
+    u0, u1 = (B - A) / l0[:, None], (C - B) / l1[:, None]
+    n = np.cross(u0, u1)
+    nn = np.linalg.norm(n, axis=-1)
+    straight = nn < 1e-6
+    n[straight] = fallback[straight] - np.sum(fallback[straight] * u0[straight], -1, keepdims=True) * u0[straight]
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    F0 = np.stack([n, u0, np.cross(n, u0)], -1)
+    phi = np.arctan2(np.sum(u1 * F0[:, :, 2], -1), np.sum(u1 * u0, -1))
+    return F0, phi, l0, l1
+
+
+def _rx(phi):
+    c, s = np.cos(phi), np.sin(phi)
+    R = np.zeros(phi.shape + (3, 3))
+    R[..., 0, 0] = 1.0
+    R[..., 1, 1], R[..., 1, 2], R[..., 2, 1], R[..., 2, 2] = c, -s, s, c
+    return R
+
+
+def hold(tgt, limb, effector, first, last, rot, loc, P, blend=BLEND):
+    """Hold the effector's head at its mean position over frame indices [first, last]
+    (easing over `blend` frames either side) by limb IK; updates rot and P in place.
+    limb: (upper, lower) rig indices. Returns the largest distance left from the goal."""
+    from .retarget import forward
+    upper, lower = limb
+    F = len(P)
+    lo, hi = max(0, first - blend), min(F - 1, last + blend)
+    idx = np.arange(lo, hi + 1)
+    w = np.ones(len(idx))
+    w[idx < first] = 1.0 - (first - idx[idx < first]) / (blend + 1.0)
+    w[idx > last] = 1.0 - (idx[idx > last] - last) / (blend + 1.0)
+    A, B, C = (P[idx, j, :3, 3] for j in (upper, lower, effector))
+    spot = P[first:last + 1, effector, :3, 3].mean(0)
+    goal = C + w[:, None] * (spot - C)
+    F0, phi, l0, l1 = _frames(A, B, C, P[idx, upper, :3, 0])
+    rest1 = np.zeros((len(idx), 4, 4))
+    rest1[:, :3, :3], rest1[:, 3, 3] = _rx(phi), 1.0
+    R0, R1 = np.empty((len(idx), 3, 3)), np.empty((len(idx), 3, 3))
+    worst = 0.0
+    for k in range(len(idx)):
+        rest = np.empty((2, 4, 4))
+        rest[0] = np.eye(4)
+        rest[0, :3, :3], rest[0, :3, 3] = F0[k], A[k]
+        rest[1] = rest1[k]
+        chain = native.IKChain(rest, np.array([l0[k], l1[k]]))
+        result = native.solve_limb(chain, goal[k], None, None, bend_axis="X", tolerance=1e-9)
+        q = result.rotations
+        R0[k], R1[k] = native.quat_to_matrix(np.ascontiguousarray(q))
+        worst = max(worst, result.error)
+    G0 = F0 @ R0
+    dR0 = G0 @ np.swapaxes(F0, 1, 2)
+    dR1 = (G0 @ rest1[:, :3, :3] @ R1) @ np.swapaxes(F0 @ rest1[:, :3, :3], 1, 2)
+    wanted = {upper: dR0 @ P[idx, upper, :3, :3], lower: dR1 @ P[idx, lower, :3, :3],
+              effector: P[idx, effector, :3, :3].copy()}
+    r, lc = rot[idx], loc[idx]
+    P[idx] = forward(tgt, r, lc, wanted)
+    rot[idx] = r
+    return worst
+
+
+def _effector_positions(Ws, Ps, s):
+    return np.einsum("fij,fj->fi", Ws[:, :3, :3], Ps[:, s, :3, 3]) + Ws[:, :3, 3]
+
+
+def apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, options):
+    """Detect (options['from'] == 'DETECT', stored on the target) or read the stored
+    contacts and hold them; Ps: the source's pose in src's rig order. Returns
+    [(bone, first frame, last frame)] held."""
+    chains = limbs(tgt, pairs, options.get("hands", False))
+    if not chains:
+        raise ContactError("contacts need a mapped foot (or hand) with thigh and shin above it on %s" % tgt.obj.name)
+    settings = tgt.obj.marionette_retarget
+    if options.get("from", 'DETECT') == 'DETECT':
+        ranges = detect_all(context, src, tgt, chains, frames, Ws, Ps, options)
+        store(tgt.obj, ranges)
+    else:
+        ranges = [(c.bone, c.frame_start, c.frame_end) for c in settings.contacts if c.enabled]
+        if not ranges:
+            raise ContactError("no contacts are stored on %s: detect them first" % tgt.obj.name)
+        for bone, _, _ in ranges:
+            if bone not in tgt.index or tgt.index[bone] not in chains:
+                raise ContactError("contact bone %r of %s is not a mapped foot or hand with a limb above it"
+                                   % (bone, tgt.obj.name))
+    held = []
+    f0 = int(frames[0])
+    for bone, start, end in ranges:
+        a, b = max(start - f0, 0), min(end - f0, len(frames) - 1)
+        if b < a:
+            continue
+        j = tgt.index[bone]
+        hold(tgt, chains[j][1:3], j, a, b, rot, loc, P, options.get("blend", BLEND))
+        held.append((bone, a + f0, b + f0))
+    return held
+
+
+def detect_all(context, src, tgt, chains, frames, Ws, Ps, options):
+    """[(target bone, first frame, last frame)] of every effector's detected contacts."""
+    from .retarget import leg_length
+    scene = context.scene
+    fps = scene.render.fps / scene.render.fps_base
+    feet = [c[0] for c in chains.values() if c[3] == "foot"]
+    scale = leg_length(src, [src.index[s] for s in feet], set()) or float(np.ptp(src.rest[:, :3, 3], 0).max())
+    out = []
+    for j, (s, _, _, _) in chains.items():
+        positions = _effector_positions(Ws, Ps, src.index[s])
+        for a, b in detect(positions, fps, scale, options.get("speed", SPEED), options.get("height", HEIGHT),
+                           options.get("min_frames", MIN_FRAMES)):
+            out.append((tgt.names[j], int(frames[a]), int(frames[b])))
+    return out
+
+
+def store(obj, ranges):
+    items = obj.marionette_retarget.contacts
+    items.clear()
+    for bone, start, end in ranges:
+        c = items.add()
+        c.bone, c.frame_start, c.frame_end, c.enabled = bone, start, end, True
+    obj.marionette_retarget.contacts_index = 0
+
+
+class MARIONETTE_OT_retarget_detect_contacts(bpy.types.Operator):
+    """Detect the source's foot (and hand) contacts and store them on the target, to edit before retargeting"""
+    bl_idname = "marionette.retarget_detect_contacts"
+    bl_label = "Detect Contacts"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    source: StringProperty(name="Source")
+    target: StringProperty(name="Target")
+    frame_start: IntProperty(name="Start", default=-1)
+    frame_end: IntProperty(name="End", default=-1)
+    use_hands: BoolProperty(name="Hands", default=False)
+    contact_speed: bpy.props.FloatProperty(name="Speed", default=SPEED, min=0.0)
+    contact_height: bpy.props.FloatProperty(name="Height", default=HEIGHT, min=0.0)
+    contact_min_frames: IntProperty(name="Min Frames", default=MIN_FRAMES, min=1)
+
+    @classmethod
+    def poll(cls, context):
+        return context.mode in ('OBJECT', 'POSE')
+
+    def execute(self, context):
+        from . import retarget as rt
+        pick = rt.pick_armatures(context, self.source, self.target)
+        if isinstance(pick, str):
+            self.report({'ERROR'}, pick)
+            return {'CANCELLED'}
+        source, target = pick
+        start, end = rt.frame_range(context, source, self.frame_start, self.frame_end)
+        if end < start:
+            self.report({'ERROR'}, "the frame range %d-%d is empty" % (start, end))
+            return {'CANCELLED'}
+        pairs, _ = rt.bone_pairs(source, target)
+        src, tgt = rt.Rig(source), rt.Rig(target)
+        chains = limbs(tgt, pairs, self.use_hands)
+        if not chains:
+            self.report({'ERROR'}, "no mapped foot or hand with a limb above it on %s" % target.name)
+            return {'CANCELLED'}
+        frames = np.arange(start, end + 1)
+        scene = context.scene
+        frame, subframe = scene.frame_current, scene.frame_subframe
+        try:
+            Ws, Ps = rt.sample(scene, source, frames)
+        finally:
+            scene.frame_set(frame, subframe=subframe)
+        options = {"speed": self.contact_speed, "height": self.contact_height, "min_frames": self.contact_min_frames}
+        ranges = detect_all(context, src, tgt, chains, frames, Ws, Ps[:, src.blender_index], options)
+        store(target, ranges)
+        self.report({'INFO'}, "%d contacts stored on %s" % (len(ranges), target.name))
+        return {'FINISHED'}
+
+
+class MARIONETTE_UL_contacts(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        row = layout.row(align=True)
+        row.prop(item, "enabled", text="")
+        row.prop_search(item, "bone", data.id_data.data, "bones", text="")
+        row.prop(item, "frame_start", text="")
+        row.prop(item, "frame_end", text="")
+
+
+classes = (MarionetteContact, MARIONETTE_OT_retarget_detect_contacts, MARIONETTE_UL_contacts)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,0 +1,434 @@
+"""Retargeting: the source armature's motion onto a target armature with other proportions,
+rest pose and bone rolls (bpy.ops.marionette.retarget).
+
+The source's evaluated pose is sampled once per frame (frame_set, pose_bone.matrix). Each
+mapped target bone, in hierarchy order, then gets a world rotation whose direction (head to
+tail) is the source bone's and whose twist about its own axis is the source's twist relative
+to its rest (swing-twist about the rest axis): with D = Q_s Q_s0^-1 = S_s T_s, the target's
+is S_t T_t Q_t0, S_t the shortest turn from the target's rest direction onto the source's
+posed one and T_t the same twist angle about the target's rest axis. Rest poses (T against
+A) and rolls cancel out: the rigs get the same motion, not the same local numbers. The root
+(the mapped bones without a mapped ancestor) moves by the source's displacement from rest
+times the ratio of the rigs' leg lengths. Everything is numpy over frames; the keys go into
+a new action in bulk (keyframe_points.add + foreach_set).
+"""
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+from .. import native
+from ..util import Progress, matrix_rows
+from . import bone_map, contacts
+from .ui import MocapSubPanel
+
+
+class RetargetError(ValueError):
+    pass
+
+
+# ---- rigs and sampling ----
+
+class Rig:
+    """An armature object's rest data, bones in hierarchy order (parents first)."""
+
+    def __init__(self, obj):
+        bones = obj.data.bones
+        order = sorted(range(len(bones)), key=lambda i: len(bones[i].parent_recursive))
+        self.obj = obj
+        self.blender_index = np.array(order)  # rig index -> index in obj.data.bones / obj.pose.bones
+        self.names = [bones[i].name for i in order]
+        self.index = {n: k for k, n in enumerate(self.names)}
+        self.parent = np.array([self.index[bones[i].parent.name] if bones[i].parent else -1 for i in order])
+        self.rest = np.array([matrix_rows(bones[i].matrix_local) for i in order]).reshape(-1, 4, 4)
+        self.rest[:, :3, :3] = _orthonormal(self.rest[:, :3, :3])
+        self.length = np.array([bones[i].length for i in order])
+        self.inherit_rotation = np.array([bones[i].use_inherit_rotation for i in order])
+        self.connected = np.array([bones[i].use_connect for i in order])
+        self.modes = [obj.pose.bones[bones[i].name].rotation_mode for i in order]
+        self.world = matrix_rows(obj.matrix_world)
+        # Offsets of each bone's rest from its parent's: L_j = R_p^-1 R_j.
+        self.offset = np.array([np.linalg.inv(self.rest[p]) @ self.rest[j] if p >= 0 else self.rest[j]
+                                for j, p in enumerate(self.parent)]).reshape(-1, 4, 4)
+
+    def base(self, j, P):
+        """(F, 4, 4) bone j's pose matrix for an identity basis, given the armature-space
+        pose matrices P (F, J, 4, 4) of the bones before it (Blender's parent transform;
+        without inherited rotation the rest rotation stays, the head follows the parent)."""
+        p = self.parent[j]
+        if p < 0:
+            return np.broadcast_to(self.offset[j], (P.shape[0], 4, 4)).copy()
+        B = P[:, p] @ self.offset[j]
+        if not self.inherit_rotation[j]:
+            B[:, :3, :3] = self.rest[j, :3, :3]
+        return B
+
+
+def forward(rig, rot, loc, wanted=None):
+    """(F, J, 4, 4) armature-space pose matrices from basis rotations (F, J, 3, 3) and
+    locations (F, J, 3) (scale 1), bones in rig order. wanted: {bone: (F, 3, 3)} armature-
+    space rotations those bones must have; their basis rotations in rot are set to match."""
+    F, J = rot.shape[:2]
+    P = np.empty((F, J, 4, 4))
+    for j in range(J):
+        B = rig.base(j, P)
+        if wanted is not None and j in wanted:
+            rot[:, j] = np.swapaxes(B[:, :3, :3], 1, 2) @ wanted[j]
+        P[:, j] = compose(B, rot[:, j], loc[:, j])
+    return P
+
+
+def compose(B, rot, loc):
+    """B @ T(loc) @ R(rot): (F, 4, 4)."""
+    M = np.zeros(B.shape)
+    M[:, :3, :3] = B[:, :3, :3] @ rot
+    M[:, :3, 3] = B[:, :3, 3] + np.einsum("fij,fj->fi", B[:, :3, :3], loc)
+    M[:, 3, 3] = 1.0
+    return M
+
+
+def _orthonormal(R):
+    """Rotation parts with unit columns (bones carry no scale; float32 rounding does)."""
+    return R / np.linalg.norm(R, axis=-2, keepdims=True)
+
+
+def sample(scene, obj, frames, progress=None):
+    """The source's evaluated pose on `frames`: (F, 4, 4) object world matrices and
+    (F, J, 4, 4) armature-space pose matrices, bones in Blender's order."""
+    n = len(obj.pose.bones)
+    P = np.empty((len(frames), n * 16), np.float32)
+    W = np.empty((len(frames), 4, 4))
+    for i, f in enumerate(frames):
+        scene.frame_set(int(f))
+        obj.pose.bones.foreach_get("matrix", P[i])  # column-major per bone
+        W[i] = matrix_rows(obj.matrix_world)
+        if progress is not None:
+            progress.update(i + 1)
+    return W, P.reshape(len(frames), n, 4, 4).transpose(0, 1, 3, 2).astype(np.float64)
+
+
+# ---- quaternions (w, x, y, z), batched ----
+
+def qmul(a, b):
+    aw, av, bw, bv = a[..., :1], a[..., 1:], b[..., :1], b[..., 1:]
+    return np.concatenate([aw * bw - np.sum(av * bv, -1, keepdims=True),
+                           aw * bv + bw * av + np.cross(av, bv)], -1)
+
+
+def swing(a, b, fallback):
+    """Shortest rotations taking unit vectors a onto b ((F, 3) each); opposite vectors turn
+    half-way round `fallback` (unit vectors perpendicular to a)."""
+    d = np.sum(a * b, -1, keepdims=True)
+    q = np.concatenate([1.0 + d, np.cross(a, b)], -1)
+    opposite = q[:, 0] < 1e-9
+    q[opposite] = np.concatenate([np.zeros((opposite.sum(), 1)), fallback[opposite]], -1)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def twist_angle(d, axis):
+    """The twist of rotations d (F, 4) about unit axes (F, 3) as (cos, sin) of the half angle."""
+    w, s = d[:, 0], np.sum(d[:, 1:] * axis, -1)
+    n = np.hypot(w, s)
+    none = n < 1e-12  # a half turn about a perpendicular axis: no twist
+    n[none] = 1.0
+    return np.where(none, 1.0, w / n), np.where(none, 0.0, s / n)
+
+
+def world_rotations(Qs, Qs0, Qt0):
+    """Target world rotations (F, 3, 3) for one bone pair: source posed Qs (F, 3, 3), source
+    rest Qs0 (3, 3), target rest Qt0 (3, 3), all world."""
+    F = len(Qs)
+    D = native.matrix_to_quat(np.ascontiguousarray(Qs @ Qs0.T))
+    a_s = np.broadcast_to(Qs0[:, 1], (F, 3))
+    a_t = np.broadcast_to(Qt0[:, 1], (F, 3))
+    c, s = twist_angle(D, a_s)
+    T = np.concatenate([c[:, None], s[:, None] * a_t], -1)
+    S = swing(a_t, Qs[:, :, 1], np.broadcast_to(Qt0[:, 0], (F, 3)))
+    q = qmul(qmul(S, T), np.broadcast_to(native.matrix_to_quat(np.ascontiguousarray(Qt0)), (F, 4)))
+    return native.quat_to_matrix(np.ascontiguousarray(q / np.linalg.norm(q, axis=-1, keepdims=True)))
+
+
+# ---- the retarget ----
+
+def leg_length(rig, feet, thighs):
+    """Mean hip-to-ankle length along the chain: from each foot's head up through its
+    parents' heads to its thigh's head (or two joints up without one). 0 without feet."""
+    heads = rig.rest[:, :3, 3]
+    lengths = []
+    for foot in feet:
+        total, j, steps = 0.0, foot, 0
+        while rig.parent[j] >= 0 and steps < 4:
+            p = rig.parent[j]
+            total += np.linalg.norm(heads[j] - heads[p])
+            j, steps = p, steps + 1
+            if j in thighs or (not thighs and steps == 2):
+                break
+        lengths.append(total)
+    return float(np.mean(lengths)) if lengths else 0.0
+
+
+def _role(name, other):
+    return bone_map.role_of(name) or bone_map.role_of(other)
+
+
+def leg_ratio(src, tgt, pairs):
+    """Target over source leg length; without feet in the map, the ratio of the mapped
+    bones' summed lengths."""
+    feet = [(src.index[s], tgt.index[t]) for s, t in pairs if (_role(t, s) or ("",))[0] == "foot"]
+    thighs = [(src.index[s], tgt.index[t]) for s, t in pairs if (_role(t, s) or ("",))[0] == "thigh"]
+    ls = leg_length(src, [f[0] for f in feet], {t[0] for t in thighs})
+    lt = leg_length(tgt, [f[1] for f in feet], {t[1] for t in thighs})
+    if ls > 0 and lt > 0:
+        return lt / ls
+    idx = np.array([(src.index[s], tgt.index[t]) for s, t in pairs])
+    return float(tgt.length[idx[:, 1]].sum() / src.length[idx[:, 0]].sum())
+
+
+def solve(src, tgt, pairs, Ws, Ps, ratio):
+    """Basis rotations (F, J, 3, 3), locations (F, J, 3) and pose matrices (F, J, 4, 4) of
+    the target (rig order). Ws, Ps: sample()'s output for the source, Ps in src's rig order."""
+    F = len(Ws)
+    Rs_world, Rt_world = _orthonormal(src.world[:3, :3]), _orthonormal(tgt.world[:3, :3])
+    Rt_inv = Rt_world.T
+    Wt_inv = np.linalg.inv(tgt.world)
+    driver = {tgt.index[t]: src.index[s] for s, t in pairs}
+    rot = np.broadcast_to(np.eye(3), (F, len(tgt.names), 3, 3)).copy()
+    loc = np.zeros((F, len(tgt.names), 3))
+    P = np.empty((F, len(tgt.names), 4, 4))
+    mapped_above = np.zeros(len(tgt.names), bool)
+    Ws_rot = _orthonormal(Ws[:, :3, :3])
+    for j in range(len(tgt.names)):
+        p = tgt.parent[j]
+        mapped_above[j] = p >= 0 and (mapped_above[p] or p in driver)
+        B = tgt.base(j, P)
+        s = driver.get(j)
+        if s is not None:
+            Qs = Ws_rot @ _orthonormal(Ps[:, s, :3, :3])
+            Qw = world_rotations(Qs, Rs_world @ src.rest[s, :3, :3], Rt_world @ tgt.rest[j, :3, :3])
+            rot[:, j] = np.swapaxes(B[:, :3, :3], 1, 2) @ (Rt_inv @ Qw)
+            if not mapped_above[j] and not tgt.connected[j]:
+                # Root motion: the source head's displacement from rest, scaled, from the target's rest head.
+                hs = np.einsum("fij,fj->fi", Ws[:, :3, :3], Ps[:, s, :3, 3]) + Ws[:, :3, 3]
+                hs0 = src.world[:3, :3] @ src.rest[s, :3, 3] + src.world[:3, 3]
+                ht = tgt.world[:3, :3] @ tgt.rest[j, :3, 3] + tgt.world[:3, 3] + ratio * (hs - hs0)
+                h = ht @ Wt_inv[:3, :3].T + Wt_inv[:3, 3]
+                loc[:, j] = np.einsum("fji,fj->fi", B[:, :3, :3], h - B[:, :3, 3])
+        P[:, j] = compose(B, rot[:, j], loc[:, j])
+    return rot, loc, P
+
+
+def channels(mode, R):
+    """(data path, (F, k) values) of basis rotations R (F, 3, 3) in rotation mode `mode`:
+    quaternions with sign continuity, Euler angles unwrapped frame to frame."""
+    R = np.ascontiguousarray(R)
+    if mode in ('QUATERNION', 'AXIS_ANGLE'):
+        q = native.matrix_to_quat(R)
+        flip = np.ones(len(q))
+        flip[1:] = np.sign(np.sum(q[1:] * q[:-1], -1) + 1e-300)  # +0 dot counts as no flip
+        q = q * np.cumprod(flip)[:, None]
+        if mode == 'QUATERNION':
+            return "rotation_quaternion", q
+        v = np.linalg.norm(q[:, 1:], axis=-1)
+        axis = np.where(v[:, None] > 1e-12, q[:, 1:] / np.maximum(v, 1e-300)[:, None], [0.0, 1.0, 0.0])
+        return "rotation_axis_angle", np.concatenate([2.0 * np.arctan2(v, q[:, 0])[:, None], axis], -1)
+    return "rotation_euler", native.matrix_to_euler_compatible(R, np.zeros(3), mode, sequential=True)
+
+
+def write_action(name, frames, curves):
+    """A new action with one F-curve per (data path, index, group, (F,) values), written in bulk."""
+    action = bpy.data.actions.new(name)
+    co = np.empty(2 * len(frames))
+    co[0::2] = frames
+    for path, index, group, values in curves:
+        fc = action.fcurves.new(path, index=index, action_group=group)
+        fc.keyframe_points.add(len(frames))
+        co[1::2] = values
+        fc.keyframe_points.foreach_set("co", co.astype(np.float32))
+        fc.update()
+    return action
+
+
+def bone_curves(rig, rot, loc, keyed, located):
+    """The F-curves of the keyed bones (rig indices) in their rotation modes, and the
+    locations of `located` ones."""
+    curves = []
+    for j in keyed:
+        name = rig.names[j]
+        prefix = 'pose.bones["%s"].' % bpy.utils.escape_identifier(name)
+        path, values = channels(rig.modes[j], rot[:, j])
+        curves += [(prefix + path, k, name, values[:, k]) for k in range(values.shape[1])]
+        if j in located:
+            curves += [(prefix + "location", k, name, loc[:, j, k]) for k in range(3)]
+    return curves
+
+
+def pick_armatures(context, source_name, target_name):
+    """(source, target) objects from names (empty: the Retarget panel's pickers), or an error string."""
+    picks = getattr(context.scene, "marionette_retarget", None)
+    objs = []
+    for what, name, picked in (("source", source_name, picks and picks.source),
+                               ("target", target_name, picks and picks.target)):
+        obj = bpy.data.objects.get(name) if name else picked
+        if obj is None:
+            return ("no %s armature named %r" % (what, name)) if name else "choose a %s armature" % what
+        if obj.type != 'ARMATURE':
+            return "%s %s is not an armature" % (what, obj.name)
+        if obj.mode == 'EDIT':
+            return "%s %s is in Edit Mode" % (what, obj.name)
+        objs.append(obj)
+    if objs[0] == objs[1]:
+        return "source and target are the same object (%s)" % objs[0].name
+    return tuple(objs)
+
+
+def frame_range(context, source, start, end):
+    """(start, end) with -1 meaning the source action's first or last frame (the scene's without one)."""
+    if start < 0 or end < 0:
+        action = source.animation_data and source.animation_data.action
+        first, last = action.frame_range if action else (context.scene.frame_start, context.scene.frame_end)
+        start = int(round(first)) if start < 0 else start
+        end = int(round(last)) if end < 0 else end
+    return start, end
+
+
+def bone_pairs(source, target):
+    """(pairs, found): the target's stored enabled pairs whose bones exist, or the map found
+    by name when none is stored (found=True: store it once the retarget succeeds)."""
+    if len(target.marionette_retarget.bone_map):
+        s_bones, t_bones = source.data.bones, target.data.bones
+        return [(s, t) for s, t in bone_map.stored(target) if s in s_bones and t in t_bones], False
+    return bone_map.find_bone_map(source.data.bones, target.data.bones), True
+
+
+def retarget(context, source, target, frame_start, frame_end, name="", use_contacts=False, contact_options=None):
+    """Retarget frames [frame_start, frame_end] of source onto target: a new action,
+    assigned to target. Returns (action, info dict). Raises RetargetError, changing nothing."""
+    if frame_end < frame_start:
+        raise RetargetError("the frame range %d-%d is empty" % (frame_start, frame_end))
+    pairs, found = bone_pairs(source, target)
+    if not pairs:
+        raise RetargetError("no bone of %s is mapped to a bone of %s: check the bone map" % (target.name, source.name))
+    scene = context.scene
+    frames = np.arange(frame_start, frame_end + 1)
+    src, tgt = Rig(source), Rig(target)
+    ratio = leg_ratio(src, tgt, pairs)
+    frame, subframe = scene.frame_current, scene.frame_subframe
+    try:
+        with Progress(context, len(frames), "retarget: sampling %s" % source.name, lines=4) as progress:
+            Ws, Ps = sample(scene, source, frames, progress)
+    finally:
+        scene.frame_set(frame, subframe=subframe)
+    Ps = Ps[:, src.blender_index]  # into rig order
+    rot, loc, P = solve(src, tgt, pairs, Ws, Ps, ratio)
+    held = []
+    if use_contacts:
+        held = contacts.apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, contact_options or {})
+    keyed = sorted(tgt.index[t] for _, t in pairs)
+    located = {j for j in keyed if tgt.parent[j] < 0 or not _has_mapped_ancestor(tgt, j, set(keyed))}
+    located = {j for j in located if not tgt.connected[j]}
+    curves = bone_curves(tgt, rot, loc, keyed, located)
+    action_name = name or "%s_%s" % (target.name, getattr(source.animation_data, "action", None) and
+                                     source.animation_data.action.name or source.name)
+    action = write_action(action_name, frames, curves)
+    if found:
+        bone_map.store(target, pairs)
+    if target.animation_data is None:
+        target.animation_data_create()
+    target.animation_data.action = action
+    for pb in target.pose.bones:  # unmapped bones keep their rest
+        pb.location, pb.scale = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
+        pb.rotation_quaternion, pb.rotation_euler = (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        pb.rotation_axis_angle = (0.0, 0.0, 1.0, 0.0)
+    scene.frame_set(frame, subframe=subframe)
+    return action, {"bones": len(keyed), "frames": len(frames), "ratio": ratio, "contacts": held}
+
+
+def _has_mapped_ancestor(rig, j, mapped):
+    p = rig.parent[j]
+    while p >= 0:
+        if p in mapped:
+            return True
+        p = rig.parent[p]
+    return False
+
+
+class MARIONETTE_OT_retarget(bpy.types.Operator):
+    """Put the source armature's motion onto the target armature (a new action on the target)"""
+    bl_idname = "marionette.retarget"
+    bl_label = "Retarget"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    source: StringProperty(name="Source", description="Source armature object (default: the panel's)")
+    target: StringProperty(name="Target", description="Target armature object (default: the panel's)")
+    frame_start: IntProperty(name="Start", default=-1, description="First frame (-1: the source action's first)")
+    frame_end: IntProperty(name="End", default=-1, description="Last frame (-1: the source action's last)")
+    name: StringProperty(name="Action", description="Name of the new action (default: target_sourceaction)")
+    use_contacts: BoolProperty(name="Contacts", default=False,
+                               description="Hold planted feet (and hands) in place with limb IK")
+    contacts_from: EnumProperty(name="Contacts From", default='DETECT', items=(
+        ('DETECT', "Detect", "Detect contacts from the source and store them on the target"),
+        ('STORED', "Stored", "Use the contacts stored (and edited) on the target")))
+    use_hands: BoolProperty(name="Hands", default=False, description="Detect hand contacts too")
+    contact_speed: FloatProperty(name="Speed", default=contacts.SPEED, min=0.0,
+                                 description="Largest effector speed of a contact, in leg lengths per second")
+    contact_height: FloatProperty(name="Height", default=contacts.HEIGHT, min=0.0,
+                                  description="Largest height above the effector's lowest, in leg lengths")
+    contact_min_frames: IntProperty(name="Min Frames", default=contacts.MIN_FRAMES, min=1,
+                                    description="Shortest contact kept")
+    contact_blend: IntProperty(name="Blend", default=contacts.BLEND, min=0,
+                               description="Frames over which IK eases in before and out after a contact")
+
+    @classmethod
+    def poll(cls, context):
+        return context.mode in ('OBJECT', 'POSE')
+
+    def execute(self, context):
+        pick = pick_armatures(context, self.source, self.target)
+        if isinstance(pick, str):
+            self.report({'ERROR'}, pick)
+            return {'CANCELLED'}
+        source, target = pick
+        start, end = frame_range(context, source, self.frame_start, self.frame_end)
+        options = {"from": self.contacts_from, "hands": self.use_hands, "speed": self.contact_speed,
+                   "height": self.contact_height, "min_frames": self.contact_min_frames,
+                   "blend": self.contact_blend}
+        try:
+            action, info = retarget(context, source, target, start, end, self.name, self.use_contacts, options)
+        except (RetargetError, contacts.ContactError) as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        self.report({'INFO'}, "retargeted %d bones over %d frames onto %s (action %s, root scale %.3f%s)"
+                    % (info["bones"], info["frames"], target.name, action.name, info["ratio"],
+                       ", %d contacts held" % len(info["contacts"]) if self.use_contacts else ""))
+        return {'FINISHED'}
+
+
+class MARIONETTE_PT_mocap_retarget(MocapSubPanel, bpy.types.Panel):
+    bl_label = "Retarget"
+    bl_idname = "MARIONETTE_PT_mocap_retarget"
+
+    def draw(self, context):
+        layout = self.layout
+        picks = context.scene.marionette_retarget
+        col = layout.column(align=True)
+        col.prop(picks, "source")
+        col.prop(picks, "target")
+        target = picks.target
+        if target is None or target.type != 'ARMATURE':
+            layout.label(text="Choose the target armature", icon='INFO')
+            return
+        settings = target.marionette_retarget
+        layout.operator(bone_map.MARIONETTE_OT_retarget_find_bone_map.bl_idname, icon='VIEWZOOM')
+        layout.template_list("MARIONETTE_UL_bone_map", "", settings, "bone_map", settings, "bone_map_index", rows=4)
+        box = layout.box()
+        box.label(text="Contacts")
+        box.operator(contacts.MARIONETTE_OT_retarget_detect_contacts.bl_idname, icon='SNAP_ON')
+        box.template_list("MARIONETTE_UL_contacts", "", settings, "contacts", settings, "contacts_index", rows=3)
+        row = layout.row(align=True)
+        op = row.operator(MARIONETTE_OT_retarget.bl_idname, icon='ARMATURE_DATA')
+        op.use_contacts = False
+        op = row.operator(MARIONETTE_OT_retarget.bl_idname, text="Retarget with Contacts")
+        op.use_contacts, op.contacts_from = True, 'STORED' if len(settings.contacts) else 'DETECT'
+
+
+classes = (MARIONETTE_OT_retarget, MARIONETTE_PT_mocap_retarget)
+register, unregister = bpy.utils.register_classes_factory(classes)
