@@ -16,6 +16,7 @@ void bind_cage(py::module_& m);
 void bind_skin(py::module_& m);
 void bind_ik(py::module_& m);
 void bind_blendshape(py::module_& m);
+void bind_mocap(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
   m.doc() = "Marionette's native kernels: animation math, deformers and IK solvers.";
@@ -33,4 +34,5 @@ PYBIND11_MODULE(native, m) {
   bind_skin(m);
   bind_ik(m);
   bind_blendshape(m);
+  bind_mocap(m);
 }
