@@ -26,7 +26,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mocap_generate import write_bvh  # noqa: E402  (a plain Python BVH writer)
+from mocap_generate import _dfs_order, write_bvh  # noqa: E402  (a plain Python BVH writer)
 
 ORDERS = [''.join(p) for p in itertools.permutations('XYZ')]
 
@@ -87,12 +87,17 @@ def _smooth(rng, frames, count, amplitude, base):
 def random_skeleton(rng, bones=12, scale=1.0):
     """A random ASF skeleton: `bones` bones under root, with random unit directions, lengths,
     axis angles and orders, and dof lists of 0 to 3 rotations in random order; the root's order
-    is TX TY TZ and RX RY RZ shuffled together; the bones are listed in a shuffled file order.
+    is TX TY TZ and RX RY RZ shuffled together; joints are depth first (as BVH lists them), and
+    the ASF lists the bones in a shuffled file order.
     {'names': [root, bones...], 'parents': [-1, ...] (indices into names, parents first),
      'directions': (J, 3), 'lengths': (J,), 'axis': (J, 3) degrees, 'axis_orders': [str],
      'dofs': [[str]] (root: its order tokens), 'root_position': (3,), 'file_order': [bone index]}"""
     J = bones + 1
     parents = [-1] + [int(rng.integers(max(0, i - 4) if rng.random() < 0.7 else 0, i)) for i in range(1, J)]
+    # Relabel depth first (a BVH file's order, which write_bvh's motion columns follow).
+    dfs = _dfs_order(parents)
+    new = {old: n for n, old in enumerate(dfs)}
+    parents = [new[parents[o]] if parents[o] >= 0 else -1 for o in dfs]
     directions = rng.normal(size=(J, 3))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     directions[0] = 0.0

@@ -146,7 +146,7 @@ std::string at(const char* file, int line) { return std::string(file) + ":" + st
 
 }  // namespace
 
-TEST(asf_read, skeleton_maps_bones_to_joints_at_their_parents_tips) {
+TEST(mocap_asf_read, skeleton_maps_bones_to_joints_at_their_parents_tips) {
   const take t = read(two_bones, two_bones_motion, 1.0 / 30);
   ASSERT_EQ(t.names, (std::vector<std::string>{"root", "upper", "lower"}));
   EXPECT_EQ(t.parents, (std::vector<int>{-1, 0, 1}));
@@ -163,7 +163,7 @@ TEST(asf_read, skeleton_maps_bones_to_joints_at_their_parents_tips) {
   EXPECT_EQ(t.axes.row(2), Eigen::RowVector4d(1, 0, 0, 0));
 }
 
-TEST(asf_read, channels_are_stored_in_take_order_with_values_permuted) {
+TEST(mocap_asf_read, channels_are_stored_in_take_order_with_values_permuted) {
   const take t = read(two_bones, two_bones_motion);
   using c = channel;
   EXPECT_EQ(t.channels[0], (std::vector<channel>{c::x_position, c::y_position, c::z_position, c::z_rotation,
@@ -179,7 +179,7 @@ TEST(asf_read, channels_are_stored_in_take_order_with_values_permuted) {
   EXPECT_EQ(t.motion.row(1), second);
 }
 
-TEST(asf_read, closed_form_joint_positions_with_a_turned_axis) {
+TEST(mocap_asf_read, closed_form_joint_positions_with_a_turned_axis) {
   const take t = read(two_bones, two_bones_motion);
   std::vector<Eigen::Vector3d> tips;
   const auto p = world_positions(t, 0, &tips);
@@ -191,7 +191,7 @@ TEST(asf_read, closed_form_joint_positions_with_a_turned_axis) {
   expect_near(tips[2], Eigen::Vector3d(11, 20, 28), "lower's End Site");
 }
 
-TEST(asf_read, root_rotation_applies_its_order_about_fixed_axes) {
+TEST(mocap_asf_read, root_rotation_applies_its_order_about_fixed_axes) {
   // The root's "RX RY RZ" with 90 90 0: Ry(90) Rx(90) takes upper's tip (2, 0, 0) to (0, 0, -2).
   const std::string amc = "1\nroot 0 0 0 90 90 0\nupper 0\nlower 0 0\n";
   const auto p = world_positions(read(two_bones, amc), 0);
@@ -202,7 +202,7 @@ TEST(asf_read, root_rotation_applies_its_order_about_fixed_axes) {
   expect_near(q[2], Eigen::Vector3d(0, 2, 0), "lower, RY first");
 }
 
-TEST(asf_read, radians_from_the_asf_units_or_the_amc_header) {
+TEST(mocap_asf_read, radians_from_the_asf_units_or_the_amc_header) {
   const std::string asf = replaced(replaced(two_bones, "angle deg", "angle rad"), "axis 0 0 90 XYZ",
                                    "axis 0 0 1.5707963267948966 XYZ");
   const take t = read(asf, "1\nroot 0 0 0 0 0 3.14159265358979\nupper 1.5707963267948966\nlower 0 -0.5\n");
@@ -215,7 +215,7 @@ TEST(asf_read, radians_from_the_asf_units_or_the_amc_header) {
   EXPECT_NEAR(read(two_bones, ":RADIANS\n1\nroot 0 0 0 0 0 0\nupper 1\nlower 0 0\n").motion(0, 6), 180 / M_PI, 1e-12);
 }
 
-TEST(asf_read, root_preset_position_offsets_the_motion_and_directions_are_normalised) {
+TEST(mocap_asf_read, root_preset_position_offsets_the_motion_and_directions_are_normalised) {
   std::string asf = replaced(two_bones, "position 0 0 0", "position 1 2 3");
   asf = replaced(asf, "direction 1 0 0", "direction 3 0 0");
   const take t = read(asf, "1\nroot 10 20 30 0 0 0\nupper 0\nlower 0 0\n");
@@ -224,7 +224,7 @@ TEST(asf_read, root_preset_position_offsets_the_motion_and_directions_are_normal
   expect_near(t.offsets.row(2).transpose(), Eigen::Vector3d(2, 0, 0), "lower offset");
 }
 
-TEST(asf_read, skeleton_alone_has_zero_frames) {
+TEST(mocap_asf_read, skeleton_alone_has_zero_frames) {
   std::istringstream a(two_bones);
   const take t = asf_read(a, nullptr, "test.asf", "");
   EXPECT_EQ(t.motion.rows(), 0);
@@ -232,7 +232,7 @@ TEST(asf_read, skeleton_alone_has_zero_frames) {
   EXPECT_EQ(t.frame_time, 1.0 / 120);
 }
 
-TEST(asf_read, cmu_like_skeleton_parses_depth_first) {
+TEST(mocap_asf_read, cmu_like_skeleton_parses_depth_first) {
   const std::string asf = R"(:version 1.10
 :name VICON
 :units
@@ -322,14 +322,14 @@ ltibia 41
   EXPECT_NEAR(t.end_sites.row(4).norm(), 2.06175, 1e-12);
 }
 
-TEST(asf_read, crlf_and_commas_read_the_same) {
+TEST(mocap_asf_read, crlf_and_commas_read_the_same) {
   std::string crlf;
   for (char ch : two_bones) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
   const std::string amc = "1\r\nroot 10, 20, 30, 0, 0, 0\r\nupper 90\r\nlower 90 90\r\n";
   EXPECT_EQ(read(crlf, amc).motion, read(two_bones, "1\nroot 10 20 30 0 0 0\nupper 90\nlower 90 90\n").motion);
 }
 
-TEST(asf_read, bad_asf_files_name_the_line) {
+TEST(mocap_asf_read, bad_asf_files_name_the_line) {
   const std::string& s = two_bones;
   const std::string amc = two_bones_motion;
   // Replace `from` by `to` and expect the error on to's first line plus `below`.
@@ -378,7 +378,7 @@ TEST(asf_read, bad_asf_files_name_the_line) {
   bad("   orientation 0 0 0", "   orientation 0 10 0", "root orientation is not supported");
 }
 
-TEST(asf_read, bad_amc_files_name_the_line) {
+TEST(mocap_asf_read, bad_amc_files_name_the_line) {
   const std::string& amc = two_bones_motion;
   auto bad = [&](const std::string& from, const std::string& to, const std::string& words, int below = 0) {
     const std::string m = replaced(amc, from, to);
@@ -403,7 +403,7 @@ TEST(asf_read, bad_amc_files_name_the_line) {
   expect_error(two_bones, ":FULLY-SPECIFIED\n:DEGREES\n", "test.amc:2", "no frames");
 }
 
-TEST(asf_read, files_and_frame_time) {
+TEST(mocap_asf_read, files_and_frame_time) {
   EXPECT_THROW(asf_read("/nonexistent/a.asf"), invalid_input);
   std::istringstream a(two_bones);
   EXPECT_THROW(asf_read(a, nullptr, "a", "", 0.0), invalid_input);
