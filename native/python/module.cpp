@@ -18,6 +18,7 @@ void bind_ik(py::module_& m);
 void bind_blendshape(py::module_& m);
 void bind_mocap(py::module_& m);
 void bind_asf(py::module_& m);
+void bind_motion(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
   m.doc() = "Marionette's native kernels: animation math, deformers and IK solvers.";
@@ -37,4 +38,5 @@ PYBIND11_MODULE(native, m) {
   bind_blendshape(m);
   bind_mocap(m);
   bind_asf(m);
+  bind_motion(m);
 }

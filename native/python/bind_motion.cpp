@@ -1,0 +1,74 @@
+// Bindings for motion editing: marionette.native.hermite_fit and
+// hermite_evaluate (keyframe reduction's shared-knot cubic fit), float64,
+// GIL released around the kernels.
+#include <string>
+
+#include "arrays.h"
+#include "marionette/motion/hermite_evaluate.h"
+#include "marionette/motion/hermite_fit.h"
+
+namespace py = pybind11;
+namespace bind = marionette::bind;
+using marionette::invalid_input;
+using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+namespace {
+
+// A 1-d float64 vector.
+Eigen::VectorXd vector_of(const py::handle& obj, const char* name) {
+  const auto b = bind::batch<double>(obj, {}, name, false);
+  if (b.single) throw invalid_input(std::string(name) + ": expected a 1-d array");
+  return Eigen::Map<const Eigen::VectorXd>(b.array.data(), b.size());
+}
+
+// A 2-d float64 array (#rows by #channels), viewed in place when it is C-contiguous float64.
+bind::Batch<double> matrix_of(const py::handle& obj, const char* name) {
+  auto b = bind::batch<double>(obj, {-1}, name, false);
+  if (b.single) throw invalid_input(std::string(name) + ": expected a 2-d array (#rows, #channels)");
+  return b;
+}
+
+py::array_t<double> to_array(const Matrix& M) {
+  py::array_t<double> a({M.rows(), M.cols()});
+  std::copy(M.data(), M.data() + M.size(), a.mutable_data());
+  return a;
+}
+
+}  // namespace
+
+void bind_motion(py::module_& m) {
+  m.def(
+      "hermite_fit",
+      [](const py::object& times, const py::object& samples, const py::object& knots, double smoothing) {
+        const Eigen::VectorXd t = vector_of(times, "times"), k = vector_of(knots, "knots");
+        const auto Y = matrix_of(samples, "samples");
+        Matrix values, slopes;
+        {
+          py::gil_scoped_release release;
+          marionette::hermite_fit(t, Y.rows, k, smoothing, values, slopes);
+        }
+        return py::make_tuple(to_array(values), to_array(slopes));
+      },
+      py::arg("times"), py::arg("samples"), py::arg("knots"), py::arg("smoothing") = 1e-6,
+      R"doc(Least-squares C1 cubic Hermite curves through dense samples, knots shared by all channels.
+
+times (S,) sample times within [knots[0], knots[-1]]; samples (S, C); knots (K,) strictly
+increasing, K >= 2; smoothing >= 0 weighs the second-derivative jumps at interior knots (and
+not-a-knot ends), which leaves a single cubic exact. Returns (values, slopes), each (K, C)
+float64: the curves' values and slopes (per unit of time) at the knots. A segment [k_i, k_i+1]
+is Blender's Bezier key pair with handles (k_i + h/3, v_i + s_i h/3), (k_i+1 - h/3, v_i+1 - s_i+1 h/3).)doc");
+  m.def(
+      "hermite_evaluate",
+      [](const py::object& knots, const py::object& values, const py::object& slopes, const py::object& times) {
+        const Eigen::VectorXd k = vector_of(knots, "knots"), t = vector_of(times, "times");
+        const auto V = matrix_of(values, "values"), D = matrix_of(slopes, "slopes");
+        Matrix Y;
+        {
+          py::gil_scoped_release release;
+          marionette::hermite_evaluate(k, V.rows, D.rows, t, Y);
+        }
+        return to_array(Y);
+      },
+      py::arg("knots"), py::arg("values"), py::arg("slopes"), py::arg("times"),
+      R"doc(Evaluate hermite_fit's curves at times (S,): returns (S, C) float64; the end values hold outside the knots.)doc");
+}
