@@ -88,6 +88,8 @@ class MARIONETTE_OT_asf_import(_TakeOptions, bpy.types.Operator, ImportHelper):
     filter_glob: StringProperty(default="*.asf;*.amc", options={'HIDDEN'})
     amc_filepath: StringProperty(name="Motion (.amc)", subtype='FILE_PATH', default="",
                                  description="The AMC motion; empty: the skeleton alone")
+    amc_fps: FloatProperty(name="AMC Frame Rate", default=120.0, min=1e-3, soft_max=1000.0,
+                           description="Frames per second of the AMC, which does not say (CMU's: 120)")
 
     def execute(self, context):
         asf, amc = self.filepath, self.amc_filepath
@@ -97,7 +99,7 @@ class MARIONETTE_OT_asf_import(_TakeOptions, bpy.types.Operator, ImportHelper):
                 self.report({'ERROR'}, "No .asf skeleton found beside %s: choose the .asf and set Motion" % amc)
                 return {'CANCELLED'}
         name = bpy.path.display_name_from_filepath(amc or asf)
-        return _import(self, context, lambda: native.asf_read(asf, amc or None), name)
+        return _import(self, context, lambda: native.asf_read(asf, amc or None, 1.0 / self.amc_fps), name)
 
 
 def _menu_bvh(self, context):
