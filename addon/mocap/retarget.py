@@ -2,16 +2,20 @@
 rest pose and bone rolls (bpy.ops.marionette.retarget).
 
 The source's evaluated pose is sampled once per frame (frame_set, pose_bone.matrix). Each
-mapped target bone, in hierarchy order, then gets a world rotation whose direction (head to
-tail) is the source bone's and whose twist about its own axis is the source's twist relative
-to its rest (swing-twist about the rest axis): with D = Q_s Q_s0^-1 = S_s T_s, the target's
-is S_t T_t Q_t0, S_t the shortest turn from the target's rest direction onto the source's
-posed one and T_t the same twist angle about the target's rest axis. Rest poses (T against
-A) and rolls cancel out: the rigs get the same motion, not the same local numbers. The root
-(the mapped bones without a mapped ancestor) moves by the source's displacement from rest
-times the ratio of the rigs' leg lengths. Everything is numpy over frames; the keys go into
-a new action in bulk (keyframe_points.add + foreach_set).
+mapped target bone, in hierarchy order, then gets the world rotation Q_t = D_s C^-1 Q_t0:
+D_s = Q_s Q_s0^-1 is the source bone's world rotation from its own rest, C the shortest turn
+from the source's rest direction (head to tail) onto the target's. So the target's direction
+is the source's, and so is its twist about its own axis relative to rest (swing-twist: the
+twist angle carries over unchanged where the rest directions agree; where they differ, as an
+A-pose against a T-pose, the swing is carried through C, which keeps bones hanging off the
+side, like fingers, where the source has them). Rolls cancel (C and D_s are built from
+directions and world deltas), so rigs whose rests and rolls differ get the same motion, not
+the same local numbers. The root (the mapped bones without a mapped ancestor) moves by the
+source's displacement from rest times the ratio of the rigs' leg lengths. Everything is
+numpy over frames; the keys go into a new action in bulk (keyframe_points.add + foreach_set).
 """
+import time
+
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
@@ -124,26 +128,15 @@ def swing(a, b, fallback):
     return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
-def twist_angle(d, axis):
-    """The twist of rotations d (F, 4) about unit axes (F, 3) as (cos, sin) of the half angle."""
-    w, s = d[:, 0], np.sum(d[:, 1:] * axis, -1)
-    n = np.hypot(w, s)
-    none = n < 1e-12  # a half turn about a perpendicular axis: no twist
-    n[none] = 1.0
-    return np.where(none, 1.0, w / n), np.where(none, 0.0, s / n)
-
-
 def world_rotations(Qs, Qs0, Qt0):
     """Target world rotations (F, 3, 3) for one bone pair: source posed Qs (F, 3, 3), source
-    rest Qs0 (3, 3), target rest Qt0 (3, 3), all world."""
+    rest Qs0 (3, 3), target rest Qt0 (3, 3), all world. Q_t = D_s C^-1 Q_t0 with D_s the
+    source's world delta from rest and C the shortest turn from the source's rest direction
+    onto the target's: directions from rest only, so rolls cancel."""
     F = len(Qs)
     D = native.matrix_to_quat(np.ascontiguousarray(Qs @ Qs0.T))
-    a_s = np.broadcast_to(Qs0[:, 1], (F, 3))
-    a_t = np.broadcast_to(Qt0[:, 1], (F, 3))
-    c, s = twist_angle(D, a_s)
-    T = np.concatenate([c[:, None], s[:, None] * a_t], -1)
-    S = swing(a_t, Qs[:, :, 1], np.broadcast_to(Qt0[:, 0], (F, 3)))
-    q = qmul(qmul(S, T), np.broadcast_to(native.matrix_to_quat(np.ascontiguousarray(Qt0)), (F, 4)))
+    C = swing(Qt0[None, :, 1], Qs0[None, :, 1], Qt0[None, :, 0])[0]  # C^-1: target rest dir -> source's
+    q = qmul(D, np.broadcast_to(qmul(C, native.matrix_to_quat(np.ascontiguousarray(Qt0))), (F, 4)))
     return native.quat_to_matrix(np.ascontiguousarray(q / np.linalg.norm(q, axis=-1, keepdims=True)))
 
 
@@ -312,16 +305,19 @@ def retarget(context, source, target, frame_start, frame_end, name="", use_conta
     src, tgt = Rig(source), Rig(target)
     ratio = leg_ratio(src, tgt, pairs)
     frame, subframe = scene.frame_current, scene.frame_subframe
+    clock = [time.perf_counter()]
     try:
         with Progress(context, len(frames), "retarget: sampling %s" % source.name, lines=4) as progress:
             Ws, Ps = sample(scene, source, frames, progress)
     finally:
         scene.frame_set(frame, subframe=subframe)
     Ps = Ps[:, src.blender_index]  # into rig order
+    clock.append(time.perf_counter())
     rot, loc, P = solve(src, tgt, pairs, Ws, Ps, ratio)
     held = []
     if use_contacts:
         held = contacts.apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, contact_options or {})
+    clock.append(time.perf_counter())
     keyed = sorted(tgt.index[t] for _, t in pairs)
     located = {j for j in keyed if tgt.parent[j] < 0 or not _has_mapped_ancestor(tgt, j, set(keyed))}
     located = {j for j in located if not tgt.connected[j]}
@@ -339,7 +335,9 @@ def retarget(context, source, target, frame_start, frame_end, name="", use_conta
         pb.rotation_quaternion, pb.rotation_euler = (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
         pb.rotation_axis_angle = (0.0, 0.0, 1.0, 0.0)
     scene.frame_set(frame, subframe=subframe)
-    return action, {"bones": len(keyed), "frames": len(frames), "ratio": ratio, "contacts": held}
+    clock.append(time.perf_counter())
+    ms = dict(zip(("sample", "solve", "write"), np.diff(clock) * 1e3))
+    return action, {"bones": len(keyed), "frames": len(frames), "ratio": ratio, "contacts": held, "ms": ms}
 
 
 def _has_mapped_ancestor(rig, j, mapped):

@@ -33,7 +33,10 @@ for side, s in (("Left", "L"), ("Right", "R")):
                    side + "ForeArm": "forearm." + s, side + "Hand": "hand." + s, side + "UpLeg": "thigh." + s,
                    side + "Leg": "shin." + s, side + "Foot": "foot." + s, side + "ToeBase": "toe." + s})
 
-ARMS = {"LeftArm": -1, "LeftForeArm": -1, "LeftHand": -1, "RightArm": 1, "RightForeArm": 1, "RightHand": 1}
+# Five fingers a hand: the biped grown to 31 bones (the benchmark's take).
+FINGERS = [("%sHand%s1" % (side, f), side + "Hand", (sx * 0.80, dy, 1.42), (sx * 0.86, dy, 1.42), False)
+           for side, sx in (("Left", 1), ("Right", -1))
+           for f, dy in zip(("Thumb", "Index", "Middle", "Ring", "Pinky"), (-0.03, -0.015, 0.0, 0.015, 0.03))]
 
 
 def armature(name, bones, rolls=None):
@@ -54,11 +57,11 @@ def armature(name, bones, rolls=None):
     return obj
 
 
-def target_bones(scale=1.3, a_pose=True, segment_scale=None):
-    """The biped renamed to Rigify's convention and scaled about the origin; arms turned 45
-    degrees down about each shoulder joint (A-pose); segment_scale {name: s} lengthens single
-    segments (the bones below move with them)."""
-    rows = {n: [p, np.array(h, float), np.array(t, float), c] for n, p, h, t, c in BIPED}
+def target_bones(scale=1.3, a_pose=True, segment_scale=None, bones=BIPED, rename=RIGIFY):
+    """The biped (`bones`) renamed (to Rigify's convention) and scaled about the origin; arms
+    (and all below them) turned 45 degrees down about each shoulder joint (A-pose);
+    segment_scale {name: s} lengthens single segments (the bones below move with them)."""
+    rows = {n: [p, np.array(h, float), np.array(t, float), c] for n, p, h, t, c in bones}
     for n, s in (segment_scale or {}).items():
         p, h, t, c = rows[n]
         shift = (t - h) * (s - 1.0)
@@ -72,10 +75,11 @@ def target_bones(scale=1.3, a_pose=True, segment_scale=None):
             pivot = rows[side + "Arm"][1].copy()
             angle = math.radians(45) * (1 if side == "Left" else -1)
             R = np.array(Matrix.Rotation(angle, 3, 'Y'))
-            for n in (side + "Arm", side + "ForeArm", side + "Hand"):
+            for n in [k for k in rows if k == side + "Arm" or _below(rows, k, side + "Arm")]:
                 rows[n][1] = pivot + R @ (rows[n][1] - pivot)
                 rows[n][2] = pivot + R @ (rows[n][2] - pivot)
-    return [(RIGIFY[n], RIGIFY[p] if p else None, tuple(scale * h), tuple(scale * t), c)
+    name = (lambda n: n) if rename is None else (lambda n: rename.get(n, n))
+    return [(name(n), name(p) if p else None, tuple(scale * h), tuple(scale * t), c)
             for n, (p, h, t, c) in rows.items()]
 
 

@@ -1,6 +1,7 @@
 """bpy.ops.marionette.retarget: motion onto a target with other proportions, rest pose (A
 against T), rolls, rotation modes and bone names; checked against Blender's own evaluation
 of both rigs (pose_bone.head/tail after frame_set), never against our own numbers."""
+import math
 import os
 import sys
 
@@ -23,9 +24,12 @@ def empty_scene():
 
 
 def _pair(rng, scale=1.3, target_name="tgt"):
-    src = rigs.armature("src", rigs.BIPED, rigs.random_rolls(rng, [b[0] for b in rigs.BIPED]))
+    """A source biped with fingers and random rolls, randomly animated, and the target: 1.3x,
+    Rigify names (fingers keep theirs), A-pose, other random rolls, every rotation mode."""
+    bones = rigs.BIPED + rigs.FINGERS
+    src = rigs.armature("src", bones, rigs.random_rolls(rng, [b[0] for b in bones]))
     rigs.animate_random(src, rng, FRAMES)
-    rows = rigs.target_bones(scale)
+    rows = rigs.target_bones(scale, bones=bones)
     tgt = rigs.armature(target_name, rows, rigs.random_rolls(rng, [b[0] for b in rows]))
     for i, pb in enumerate(tgt.pose.bones):
         pb.rotation_mode = MODES[i % len(MODES)]
@@ -44,7 +48,7 @@ def test_scaled_a_pose_target_gets_the_same_motion(empty_scene, rng):
                                        name="walked") == {'FINISHED'}
     names = _source_names(src)
     ps = rigs.joint_positions(src, FRAMES, names)
-    pt = rigs.joint_positions(tgt, FRAMES, [rigs.RIGIFY[n] for n in names])
+    pt = rigs.joint_positions(tgt, FRAMES, [rigs.RIGIFY.get(n, n) for n in names])
     err = np.abs(pt - 1.3 * ps).max()
     assert err <= 1e-4, "target joints differ from 1.3 x the source's by %g" % err
     # The motion is real (the rest pose alone would be far off) ...
@@ -55,6 +59,26 @@ def test_scaled_a_pose_target_gets_the_same_motion(empty_scene, rng):
     action = tgt.animation_data.action
     assert action.name == "walked" and action != source_action
     assert len(tgt.marionette_retarget.bone_map) == len(names), "the found map is stored on the target"
+
+
+def test_twist_follows_the_sources_relative_to_rest(empty_scene, rng):
+    """Where the rests point the same way (all but the arms), each bone's twist about its own
+    axis relative to its rest (mathutils' swing-twist about Y) is the source's, whatever the
+    rolls; the local rotations themselves differ (other rolls), so this is not a copy."""
+    src, tgt = _pair(rng)
+    assert bpy.ops.marionette.retarget(source="src", target="tgt", frame_start=1, frame_end=40) == {'FINISHED'}
+    names = [n for n, *_ in rigs.BIPED if "Arm" not in n and "Hand" not in n]
+    differ = 0.0
+    for f in FRAMES[::3]:
+        bpy.context.scene.frame_set(f)
+        for n in names:
+            s, t = src.pose.bones[n], tgt.pose.bones[rigs.RIGIFY[n]]
+            ls = (s.bone.matrix_local.to_quaternion().inverted() @ s.matrix.to_quaternion())
+            lt = (t.bone.matrix_local.to_quaternion().inverted() @ t.matrix.to_quaternion())
+            ts, tt = ls.to_swing_twist('Y')[1], lt.to_swing_twist('Y')[1]
+            assert abs(math.remainder(ts - tt, 2 * math.pi)) < 1e-4, (n, f, ts, tt)
+            differ = max(differ, ls.rotation_difference(lt).angle)
+    assert differ > 0.1
 
 
 def test_keys_follow_each_bone_rotation_mode_without_flips(empty_scene, rng):
@@ -93,7 +117,7 @@ def test_target_placed_elsewhere_keeps_its_place(empty_scene, rng):
     names = _source_names(src)
     frames = FRAMES[4:30]
     ps = rigs.joint_positions(src, frames, names)
-    pt = rigs.joint_positions(tgt, frames, [rigs.RIGIFY[n] for n in names])
+    pt = rigs.joint_positions(tgt, frames, [rigs.RIGIFY.get(n, n) for n in names])
     err = np.abs(pt - (1.3 * ps + np.array([2.0, -1.0, 0.5]))).max()
     assert err <= 1e-4, err
     fc = tgt.animation_data.action.fcurves[0]
