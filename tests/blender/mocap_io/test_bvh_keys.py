@@ -166,3 +166,23 @@ def test_use_fps_scene_interpolates_between_the_files_frames(tmp_path):
     got = world_positions(obj, take['names'], k + 1)
     np.testing.assert_allclose(got, want, atol=1e-5)
     assert len(obj.animation_data.action.fcurves[0].keyframe_points) == 25
+
+
+@pytest.mark.parametrize("order", ['XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY', 'ZYX'])
+def test_euler_keys_follow_the_middle_angle_past_90_degrees(tmp_path, order):
+    # On an upright bone (its frame is the file's axes) the file's own angles are a continuous
+    # decomposition; past 90 degrees in the middle axis the principal one (|middle| <= 90) jumps
+    # to the other branch, so the keys must be the file's angles, not the principal ones.
+    t = np.linspace(0.0, 1.0, 60)
+    angles = {order[0]: 25 * np.sin(5 * t), order[1]: 150 * t, order[2]: -20 * np.cos(4 * t)}
+    channels = [a + 'rotation' for a in order[::-1]]  # file order: last applied first
+    take = {
+        'names': ['Root', 'Top'], 'parents': np.array([-1, 0], np.int32),
+        'offsets': np.array([[0.0, 0, 0], [0, 2, 0]]), 'end_sites': np.array([[np.nan] * 3, [0, 1, 0]]),
+        'channels': [channels, []], 'channel_start': np.array([0, 3], np.int32),
+        'axes': np.tile([1.0, 0, 0, 0], (2, 1)), 'frame_time': 1 / 24,
+        'motion': np.stack([angles[c[0]] for c in channels], 1)}
+    obj = imported(tmp_path, take, rotation_mode=order)
+    euler, _ = curve_values(obj.animation_data.action, 'Root', 'rotation_euler')
+    want = np.radians(np.stack([angles[a] for a in 'XYZ'], 1))
+    np.testing.assert_allclose(euler, want, atol=1e-5)
