@@ -3,7 +3,7 @@ import importlib
 
 # Submodules in registration order, each with register()/unregister(). ui comes first:
 # the other parts hang their sub-panels under its Mocap panel.
-_submodule_names = ("ui", "bvh_import", "bvh_export", "contacts", "bone_map", "retarget")
+_submodule_names = ("ui", "bvh_import", "bvh_export", "contacts", "bone_map", "retarget", "keyframe_reduce")
 _registered = []
 
 
