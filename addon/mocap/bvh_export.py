@@ -9,7 +9,8 @@ the same world-space joint positions.
 
 Rotations: D_b = (world rotation of bone b) * (its rest rotation)^-1 is the bone's turn from
 rest in world axes (the armature object's own transform included); the joint rotation is
-R_j = D_parent^-1 D_j, written as Euler angles in the chosen order, unwrapped frame to frame.
+R_j = D_parent^-1 D_j, written as Euler angles in the chosen order, continuous from frame to
+frame (whole turns and the gimbal branch chosen nearest the previous frame).
 Offsets are the rest heads' differences times the object's scale. With positions='ALL' every
 joint also gets its per-frame translation D_parent^-1 (head_j - head_parent), which keeps
 stretch and bone translation that rest offsets cannot.
@@ -52,15 +53,32 @@ def _rotations(m):
     return r
 
 
-def euler_degrees(R, order):
-    """(F, 3) angles in degrees, in the letters' order, of R = R_a(u) R_b(v) R_c(w) for order
-    'abc' on column vectors (BVH's CHANNELS a b c), unwrapped frame to frame."""
+def euler_angles(R, order):
+    """(F, 3) radians, in the letters' order, of R = R_a(u) R_b(v) R_c(w) for order 'abc' on
+    column vectors (BVH's CHANNELS a b c), the principal solution (|v| <= pi/2)."""
     i, j, k = ('XYZ'.index(c) for c in order)
     e = 1.0 if (j - i) % 3 == 1 else -1.0  # +1 for the even permutations of XYZ
     v = np.arcsin(np.clip(e * R[:, i, k], -1.0, 1.0))
     u = np.arctan2(-e * R[:, j, k], R[:, k, k])
     w = np.arctan2(-e * R[:, i, j], R[:, i, i])
-    return np.degrees(np.unwrap(np.stack([u, v, w], axis=1), axis=0))
+    return np.stack([u, v, w], axis=1)
+
+
+def continuous(angles):
+    """(F, J, 3) Euler tracks made continuous: on each frame, of the two solutions (u, v, w) and
+    (u + pi, pi - v, w + pi), each shifted by whole turns toward the previous frame, the nearer.
+    A frame loop vectorised over the joints (F small steps)."""
+    out = np.array(angles, dtype=np.float64)
+    other = out + np.array([np.pi, 0.0, np.pi])
+    other[..., 1] = np.pi - out[..., 1]
+    turn = 2 * np.pi
+    for f in range(1, out.shape[0]):
+        prev = out[f - 1]
+        a = out[f] + turn * np.round((prev - out[f]) / turn)
+        b = other[f] + turn * np.round((prev - other[f]) / turn)
+        nearer = np.abs(b - prev).sum(axis=1) < np.abs(a - prev).sum(axis=1)
+        out[f] = np.where(nearer[:, None], b, a)
+    return out
 
 
 def _parents_first(bones):
@@ -157,17 +175,20 @@ def armature_take(obj, world, rest_world, orders, positions='ROOT', scale=1.0, f
     for j in np.flatnonzero(~has_child):
         ends[j] = TO_BVH @ (s * (tails[j] - heads[j])) * scale
 
-    channels, starts, columns, c = [], [], [], 0
+    euler = np.empty((F, J, 3))
     for j, p in enumerate(parents):
         R = D[:, j] if p < 0 else np.swapaxes(D[:, p], -1, -2) @ D[:, j]
+        euler[:, j] = euler_angles(R, orders[order[j]])
+    euler = np.degrees(continuous(euler))
+    channels, starts, columns, c = [], [], [], 0
+    for j, p in enumerate(parents):
         ch = []
         if p < 0 or positions == 'ALL':
             ch = ['Xposition', 'Yposition', 'Zposition']
             columns.append(P[:, j] if p < 0 else
                            np.einsum('fba,fb->fa', D[:, p], P[:, j] - P[:, p]))
-        o = orders[order[j]]
-        ch += [a + 'rotation' for a in o]
-        columns.append(euler_degrees(R, o))
+        ch += [a + 'rotation' for a in orders[order[j]]]
+        columns.append(euler[:, j])
         channels.append(ch)
         starts.append(c)
         c += len(ch)

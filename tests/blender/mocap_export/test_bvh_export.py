@@ -50,6 +50,32 @@ def test_every_rotation_order_gives_the_same_joints(tmp_path, order):
     got = got[:, [take['names'].index(n) for n in joint_names(rig)]]
     assert np.abs(got - want).max() / size(want) <= 1e-5
     assert all(c[-3:] == [a + "rotation" for a in order] for c in take['channels'])
+    # The rig moves smoothly, so must every angle track (no wraps or gimbal-branch flips).
+    rotation = [take['channel_start'][j] + k for j, c in enumerate(take['channels'])
+                for k, name in enumerate(c) if name.endswith("rotation")]
+    assert np.abs(np.diff(take["motion"][:, rotation], axis=0)).max() < 60.0  # a flip is ~180
+
+
+@pytest.mark.parametrize("order", ['XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY', 'ZYX'])
+def test_euler_tracks_follow_through_gimbal_and_whole_turns(order):
+    """Angles that sweep the middle one past 90 degrees and the others past 180 come back as
+    they went in, not as the principal solution's jumps; each frame still gives its rotation."""
+    from marionette.mocap import bvh_export
+    t = np.linspace(0.0, 1.0, 200)[:, None]
+    track = np.radians(np.hstack([200.0 * t, 30.0 + 120.0 * t, -250.0 * t]))
+    R = np.broadcast_to(np.eye(3), (len(t), 3, 3)).copy()
+    for k, axis in enumerate(order):
+        a = track[:, k]
+        c, s = np.cos(a), np.sin(a)
+        m = np.zeros((len(t), 3, 3))
+        i = 'XYZ'.index(axis)
+        j, l = (i + 1) % 3, (i + 2) % 3
+        m[:, i, i], m[:, j, j], m[:, l, l], m[:, l, j], m[:, j, l] = 1, c, c, s, -s
+        R = R @ m
+    principal = bvh_export.euler_angles(R, order)
+    assert np.abs(np.diff(principal, axis=0)).max() > 1.0  # the principal solution jumps
+    got = bvh_export.continuous(principal[:, None, :])[:, 0]
+    assert np.abs(got - track).max() <= 1e-9
 
 
 def test_native_order_keeps_what_an_import_recorded(tmp_path):
