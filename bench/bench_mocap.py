@@ -77,6 +77,41 @@ def bvh_read_row(ctx, native):
                joints=31, channels=columns)
 
 
+def bvh_import_row(ctx):
+    """BVH import of a generated 20,000-frame x 31-joint take: bpy.ops.marionette.bvh_import
+    against Blender's bundled importer (its 'rU' open patched), one run each, ours first, each
+    in a fresh scene. Both key every file frame with Euler curves in each joint's channel order
+    (ours: use_fps='FILE', rotation_mode='NATIVE'; theirs: its defaults), the same key count."""
+    import builtins
+    import time
+
+    import addon_utils
+    import bpy
+
+    import scenes
+    frames = 2000 if ctx.quick else 20000
+    path = generated_bvh("bvh_import", 31, frames)
+
+    def timed(call):
+        scenes.fresh()
+        t0 = time.perf_counter()
+        assert call() == {'FINISHED'}
+        ms = (time.perf_counter() - t0) * 1e3
+        action = bpy.context.active_object.animation_data.action
+        return ms, sum(len(c.keyframe_points) for c in action.fcurves)
+
+    ours, keys = timed(lambda: bpy.ops.marionette.bvh_import(filepath=path, use_fps='FILE', rotation_mode='NATIVE'))
+    addon_utils.enable("io_anim_bvh", default_set=True)
+    from io_anim_bvh import import_bvh
+    import_bvh.open = lambda f, mode="r", *a, **k: builtins.open(f, mode.replace("U", ""), *a, **k)
+    theirs, their_keys = timed(lambda: bpy.ops.import_anim.bvh(filepath=path))
+    scenes.fresh()
+    assert keys == their_keys, "the two imports keyed differently (%d, %d keys)" % (keys, their_keys)
+    ctx.record("bvh_import (31 joints)", frames, ours, "import_anim.bvh (patched 'rU')", theirs,
+               keys=keys, speedup=round(theirs / ours, 2))
+
+
 def run(ctx):
     import marionette.native as native
     bvh_read_row(ctx, native)
+    bvh_import_row(ctx)
