@@ -2,6 +2,8 @@
 
     blender -b FILE.blend --addons marionette --python-exit-code 1 \
         --python-expr "import marionette.batch as b; b.main()" -- bake --frames 1-250 [...]
+    blender -b --addons marionette --python-exit-code 1 \
+        --python-expr "import marionette.batch as b; b.main()" -- retarget --source DIR --target rig.blend --output DIR
 
 Prints one progress line per frame, raises (a non-zero exit) with a message on
 any failure, and never saves over the input file unless --overwrite is given.
@@ -41,6 +43,18 @@ def parser():
     render = sub.add_parser("render", help="render frames with live Marionette deformers")
     render.add_argument("--frames", type=frame_range, required=True)
     render.add_argument("--output", required=True, help="folder for the rendered frames")
+    return ap
+
+
+def retarget_parser():
+    ap = argparse.ArgumentParser(prog="marionette-batch retarget")
+    ap.add_argument("--source", required=True, help="folder of .bvh takes")
+    ap.add_argument("--target", required=True, help=".blend file holding the target armature")
+    ap.add_argument("--output", required=True, help="folder for one .blend per take")
+    ap.add_argument("--object", default=None, help="target armature object (default: the file's only armature)")
+    ap.add_argument("--scale", type=float, default=1.0, help="BVH import scale (default 1)")
+    ap.add_argument("--contacts", action="store_true", help="hold planted feet with limb IK")
+    ap.add_argument("--keep-source", action="store_true", help="keep the imported take's armature in each file")
     return ap
 
 
@@ -100,12 +114,76 @@ def render(args):
               % (f, i + 1, count, scene.render.filepath, scene.render.file_extension), flush=True)
 
 
+def _target_object(name, path):
+    arms = [o for o in bpy.data.objects if o.type == 'ARMATURE']
+    if name is not None:
+        obj = bpy.data.objects.get(name)
+        if obj is None or obj.type != 'ARMATURE':
+            raise BatchError("%s has no armature object named %r" % (path, name))
+        return obj
+    if len(arms) != 1:
+        raise BatchError("%s has %d armatures (%s): choose one with --object"
+                         % (path, len(arms), ", ".join(o.name for o in arms) or "none"))
+    return arms[0]
+
+
+def retarget(args):
+    """Every .bvh in args.source imported and retargeted onto the target rig, one .blend each."""
+    from .mocap import retarget as rt
+    source_dir, target, out = (os.path.abspath(p) for p in (args.source, args.target, args.output))
+    if not os.path.isdir(source_dir):
+        raise BatchError("no such folder: %s" % source_dir)
+    takes = sorted(f for f in os.listdir(source_dir) if f.lower().endswith(".bvh"))
+    if not takes:
+        raise BatchError("no .bvh files in %s" % source_dir)
+    if not os.path.isfile(target):
+        raise BatchError("no such file: %s" % target)
+    os.makedirs(out, exist_ok=True)
+    failed = []
+    for i, take in enumerate(takes):
+        name = os.path.splitext(take)[0]
+        try:
+            bpy.ops.wm.open_mainfile(filepath=target, load_ui=False)
+            rig = _target_object(args.object, target)
+            before = set(bpy.data.objects)
+            if bpy.ops.marionette.bvh_import(filepath=os.path.join(source_dir, take), scale=args.scale) != {'FINISHED'}:
+                raise BatchError("import failed")
+            source = next(o for o in bpy.data.objects if o not in before and o.type == 'ARMATURE')
+            source.animation_data.action.name = name + ".take"  # the retargeted action gets the take's name
+            first, last = (int(round(f)) for f in source.animation_data.action.frame_range)
+            action, info = rt.retarget(bpy.context, source, rig, first, last, name=name, use_contacts=args.contacts)
+            scene = bpy.context.scene
+            scene.frame_start, scene.frame_end = first, last
+            if not args.keep_source:
+                source_action = source.animation_data.action
+                bpy.data.objects.remove(source)
+                bpy.data.actions.remove(source_action)
+            path = os.path.join(out, name + ".blend")
+            bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
+            print("marionette-batch: retarget %s (%d/%d): %d bones, frames %d-%d%s -> %s"
+                  % (take, i + 1, len(takes), info["bones"], first, last,
+                     ", %d contacts" % len(info["contacts"]) if args.contacts else "", path), flush=True)
+        except (BatchError, RuntimeError, ValueError, StopIteration) as ex:
+            # bvh_import reports its own error (an ERROR report raises RuntimeError in background).
+            print("marionette-batch: retarget %s failed: %s" % (take, str(ex).strip() or type(ex).__name__),
+                  file=sys.stderr, flush=True)
+            failed.append(take)
+    if failed:
+        raise BatchError("%d of %d takes failed: %s" % (len(failed), len(takes), ", ".join(failed)))
+
+
 def main(argv=None):
     if argv is None:
         argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     import addon_utils
     if not addon_utils.check("marionette")[1]:
         raise BatchError("the marionette add-on is not enabled: run `make install` in the Marionette source folder")
+    if argv[:1] == ["retarget"]:  # needs no .blend of its own
+        try:
+            args = retarget_parser().parse_args(argv[1:])
+        except SystemExit as ex:
+            raise BatchError("bad arguments") from ex
+        return retarget(args)
     if not bpy.data.filepath:
         raise BatchError("no .blend file was opened")
     try:
