@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "line_reader.h"
 #include "marionette/error.h"
 
 namespace marionette {
@@ -26,16 +27,17 @@ constexpr double degrees_per_radian = 180.0 / 3.14159265358979323846;
 // CR, so CRLF files read the same. Blank lines are skipped.
 class Lines {
  public:
-  Lines(std::istream& in, const std::string& name) : in_(in), name_(name) {}
+  Lines(std::istream& in, const std::string& name) : reader_(in), name_(name) {}
 
   // The next line with tokens; false at the end of the file (number() is then the last line).
   bool next() {
-    while (std::getline(in_, text_)) {
-      ++number_;
-      split();
+    std::string_view line;
+    while (reader_.next(line)) {
+      number_ = static_cast<int>(reader_.number());
+      bytes_ += line.size() + 1;
+      split(line);
       if (!tokens_.empty()) return true;
     }
-    if (in_.bad()) fail("read error");
     tokens_.clear();
     return false;
   }
@@ -43,6 +45,7 @@ class Lines {
   std::string_view operator[](size_t i) const { return tokens_[i]; }
   size_t size() const { return tokens_.size(); }
   int number() const { return number_; }
+  std::size_t bytes() const { return bytes_; }  // read so far (about: CRs not counted)
   const std::string& name() const { return name_; }
 
   [[noreturn]] void fail(const std::string& message) const { fail_at(number_, message); }
@@ -84,24 +87,24 @@ class Lines {
   static bool is_space(char c) {
     return c == ' ' || c == '\t' || c == '\r' || c == ',' || c == '(' || c == ')' || c == '\v' || c == '\f';
   }
-  void split() {
+  void split(std::string_view text) {
     tokens_.clear();
-    const size_t end = std::min(text_.find('#'), text_.size());
+    const size_t end = std::min(text.find('#'), text.size());
     size_t i = 0;
     while (i < end) {
-      while (i < end && is_space(text_[i])) ++i;
+      while (i < end && is_space(text[i])) ++i;
       size_t j = i;
-      while (j < end && !is_space(text_[j])) ++j;
-      if (j > i) tokens_.emplace_back(text_.data() + i, j - i);
+      while (j < end && !is_space(text[j])) ++j;
+      if (j > i) tokens_.push_back(text.substr(i, j - i));
       i = j;
     }
   }
 
-  std::istream& in_;
+  mocap_detail::line_reader reader_;  // 1 MB chunks: an AMC is never held whole
   const std::string& name_;
-  std::string text_;
   std::vector<std::string_view> tokens_;
   int number_ = 0;
+  std::size_t bytes_ = 0;
 };
 
 std::string lower(std::string_view s) {
@@ -434,23 +437,33 @@ std::vector<channel> take_channels(const std::vector<channel>& source, std::vect
   return out;
 }
 
-void read_amc(Lines& r, const std::string& asf_name, bool radians, const std::vector<std::string>& names,
-              const std::vector<ValueMap>& maps, int columns, take::Motion& motion) {
+// size: the stream's length if known (else 0), to reserve the motion after the first frame
+// instead of growing it (each regrowth copies it and faults in fresh pages).
+void read_amc(Lines& r, std::size_t size, const std::string& asf_name, bool radians,
+              const std::vector<std::string>& names, const std::vector<ValueMap>& maps, int columns,
+              take::Motion& motion) {
   std::unordered_map<std::string, int> index;
   for (size_t j = 0; j < names.size(); ++j) index.emplace(names[j], static_cast<int>(j));
   const int J = static_cast<int>(names.size());
   std::vector<int> seen(J, -1);
-  std::vector<double> data, row(columns, 0.0);
+  std::vector<double> row(columns, 0.0);
+  motion.resize(0, columns);
   long frame_number = 0;
   int frames = 0;  // frames finished
   bool in_frame = false;
   std::string key;
+  std::vector<int> sequence;  // joints in the order of the first frame's lines
+  size_t line_in_frame = 0;
   auto finish_frame = [&](bool at_end) {
     for (int j = 0; j < J; ++j)
       if (!maps[j].column.empty() && seen[j] != frames)
         r.fail("frame " + std::to_string(frame_number) + " has no line for '" + names[j] + "'" +
                (at_end ? " (the file ends)" : ""));
-    data.insert(data.end(), row.begin(), row.end());
+    if (frames == motion.rows()) {  // room for the frames the file's size suggests, else twice as many
+      const double guess = frames == 0 && size > r.bytes() ? 1.02 * double(size) / double(r.bytes()) + 2 : 256.0;
+      motion.conservativeResize(frames == 0 ? Eigen::Index(guess) : 2 * frames, columns);
+    }
+    motion.row(frames) = Eigen::Map<const Eigen::RowVectorXd>(row.data(), columns);
     ++frames;
   };
   while (r.next()) {
@@ -475,28 +488,38 @@ void read_amc(Lines& r, const std::string& asf_name, bool radians, const std::ve
         }
         frame_number = n;
         in_frame = true;
+        line_in_frame = 0;
         continue;
       }
     }
     if (!in_frame) r.fail("expected a frame number, got '" + std::string(first) + "'");
-    key.assign(first);
-    const auto it = index.find(key);
-    if (it == index.end()) r.fail("'" + key + "' is not a bone of " + asf_name);
-    const int j = it->second;
-    if (seen[j] == frames) r.fail("a second line for '" + key + "' in frame " + std::to_string(frame_number));
+    // Files list the bones in one order every frame: try the first frame's order before hashing.
+    int j = -1;
+    if (line_in_frame < sequence.size() && names[sequence[line_in_frame]] == first) {
+      j = sequence[line_in_frame];
+    } else {
+      key.assign(first);
+      const auto it = index.find(key);
+      if (it == index.end()) r.fail("'" + key + "' is not a bone of " + asf_name);
+      j = it->second;
+    }
+    if (frames == 0) sequence.push_back(j);
+    ++line_in_frame;
+    const std::string& name = names[j];
+    if (seen[j] == frames) r.fail("a second line for '" + name + "' in frame " + std::to_string(frame_number));
     seen[j] = frames;
     const ValueMap& m = maps[j];
     if (r.size() - 1 != m.column.size())
-      r.fail("'" + key + "' has " + std::to_string(m.column.size()) + " dof in " + asf_name + ", this line has " +
+      r.fail("'" + name + "' has " + std::to_string(m.column.size()) + " dof in " + asf_name + ", this line has " +
              std::to_string(r.size() - 1) + " values");
     for (size_t v = 0; v < m.column.size(); ++v) {
-      const double x = r.number_at(v + 1, key);
+      const double x = r.number_at(v + 1, name);
       row[m.column[v]] = (m.rotation[v] && radians ? x * degrees_per_radian : x) + m.add[v];
     }
   }
   if (in_frame) finish_frame(true);
   if (frames == 0) r.fail("no frames");
-  motion = Eigen::Map<const take::Motion>(data.data(), frames, columns);
+  motion.conservativeResize(frames, columns);  // row-major, same columns: a realloc, no copy
 }
 
 }  // namespace
@@ -566,8 +589,15 @@ take asf_read(std::istream& asf, std::istream* amc, const std::string& asf_name,
     columns += static_cast<int>(source.size());
   }
   if (amc) {
+    std::size_t size = 0;
+    const auto start = amc->tellg();
+    if (start != std::istream::pos_type(-1) && amc->seekg(0, std::ios::end)) {
+      size = static_cast<std::size_t>(amc->tellg() - start);
+      amc->seekg(start);
+    }
+    amc->clear();
     Lines a(*amc, amc_name);
-    read_amc(a, asf_name, s.radians, t.names, maps, columns, t.motion);
+    read_amc(a, size, asf_name, s.radians, t.names, maps, columns, t.motion);
   } else {
     t.motion.resize(0, columns);
   }

@@ -408,3 +408,22 @@ TEST(mocap_asf_read, files_and_frame_time) {
   std::istringstream a(two_bones);
   EXPECT_THROW(asf_read(a, nullptr, "a", "", 0.0), invalid_input);
 }
+
+TEST(mocap_asf_read, long_takes_keep_every_frame_whatever_the_first_frame_suggests) {
+  // The motion is sized from the first frame's share of the stream: a padded first frame
+  // makes that guess far too small, a short one too large; both must give every frame.
+  for (const std::string& pad : {std::string(400, ' '), std::string()}) {
+    std::string amc = ":DEGREES\n";
+    for (int f = 1; f <= 700; ++f)
+      amc += std::to_string(f) + "\nroot " + std::to_string(f) + " 0 0 0 0 0" + (f == 1 ? pad : "") + "\nupper " +
+             std::to_string(-f) + "\nlower 0 " + std::to_string(f % 90) + (f == 700 ? "" : "\n") +
+             (f > 1 && pad.empty() ? std::string(200, '#') + "\n" : "");
+    const take t = read(two_bones, amc);
+    ASSERT_EQ(t.motion.rows(), 700);
+    for (int f = 0; f < 700; ++f) {
+      EXPECT_EQ(t.motion(f, 0), f + 1);
+      EXPECT_EQ(t.motion(f, 6), -(f + 1));
+      EXPECT_EQ(t.motion(f, 7), (f + 1) % 90);
+    }
+  }
+}
