@@ -148,15 +148,15 @@ def _effector_positions(Ws, Ps, s):
 def apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, options):
     """Detect (options['from'] == 'DETECT', stored on the target) or read the stored
     contacts and hold them; Ps: the source's pose in src's rig order. Returns
-    [(bone, first frame, last frame)] held."""
+    ([(bone, first frame, last frame)] held, the detected ranges to store or None); stores nothing."""
     chains = limbs(tgt, pairs, options.get("hands", False))
     if not chains:
         raise ContactError("contacts need a mapped foot (or hand) with thigh and shin above it on %s" % tgt.obj.name)
     settings = tgt.obj.marionette_retarget
     if options.get("from", 'DETECT') == 'DETECT':
-        ranges = detect_all(context, src, tgt, chains, frames, Ws, Ps, options)
-        store(tgt.obj, ranges)
+        ranges = detected = detect_all(context, src, tgt, chains, frames, Ws, Ps, options)
     else:
+        detected = None
         ranges = [(c.bone, c.frame_start, c.frame_end) for c in settings.contacts if c.enabled]
         if not ranges:
             raise ContactError("no contacts are stored on %s: detect them first" % tgt.obj.name)
@@ -173,7 +173,7 @@ def apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, options):
         j = tgt.index[bone]
         hold(tgt, chains[j][1:3], j, a, b, rot, loc, P, options.get("blend", BLEND))
         held.append((bone, a + f0, b + f0))
-    return held
+    return held, detected
 
 
 def detect_all(context, src, tgt, chains, frames, Ws, Ps, options):

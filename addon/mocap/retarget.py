@@ -314,19 +314,23 @@ def retarget(context, source, target, frame_start, frame_end, name="", use_conta
     Ps = Ps[:, src.blender_index]  # into rig order
     clock.append(time.perf_counter())
     rot, loc, P = solve(src, tgt, pairs, Ws, Ps, ratio)
-    held = []
+    held, detected = [], None
     if use_contacts:
-        held = contacts.apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, contact_options or {})
+        held, detected = contacts.apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, contact_options or {})
     clock.append(time.perf_counter())
     keyed = sorted(tgt.index[t] for _, t in pairs)
-    located = {j for j in keyed if tgt.parent[j] < 0 or not _has_mapped_ancestor(tgt, j, set(keyed))}
-    located = {j for j in located if not tgt.connected[j]}
+    located = {j for j in keyed if not tgt.connected[j] and not _has_mapped_ancestor(tgt, j, set(keyed))}
     curves = bone_curves(tgt, rot, loc, keyed, located)
+    if not all(np.isfinite(v).all() for *_, v in curves):
+        raise RetargetError("the retargeted pose is not finite (degenerate bones?): nothing was changed")
     action_name = name or "%s_%s" % (target.name, getattr(source.animation_data, "action", None) and
                                      source.animation_data.action.name or source.name)
+    # Only now is anything changed: the action, the stored map and contacts, the assignment.
     action = write_action(action_name, frames, curves)
     if found:
         bone_map.store(target, pairs)
+    if detected is not None:
+        contacts.store(target, detected)
     if target.animation_data is None:
         target.animation_data_create()
     target.animation_data.action = action
@@ -391,7 +395,7 @@ class MARIONETTE_OT_retarget(bpy.types.Operator):
                    "blend": self.contact_blend}
         try:
             action, info = retarget(context, source, target, start, end, self.name, self.use_contacts, options)
-        except (RetargetError, contacts.ContactError) as ex:
+        except ValueError as ex:  # ours, and marionette.native's InvalidInput: raised before anything changes
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
         self.report({'INFO'}, "retargeted %d bones over %d frames onto %s (action %s, root scale %.3f%s)"

@@ -233,6 +233,76 @@ def test_bad_input_reports_and_changes_nothing(empty_scene, rng):
     assert set(bpy.data.actions) == actions and tgt.animation_data is None
 
 
+class _Layout:
+    """A stand-in for a panel's layout (-b has no window to draw in) that checks every item
+    it is given as Blender's UI would: properties exist on their data, operators and lists
+    are registered, operator properties set exist."""
+
+    def __init__(self):
+        self.items = []
+
+    def _sub(self, *a, **k):
+        return self
+
+    column = row = box = split = _sub
+
+    def label(self, **k):
+        self.items.append(("label", k.get("text")))
+
+    def prop(self, data, name, **k):
+        assert name in data.bl_rna.properties, "no property %s on %s" % (name, data)
+        self.items.append(("prop", name))
+
+    def prop_search(self, data, name, search_data, search_name, **k):
+        assert name in data.bl_rna.properties and search_name in search_data.bl_rna.properties
+        self.items.append(("prop_search", name))
+
+    def operator(self, idname, **k):
+        module, name = idname.split(".")
+        op = getattr(getattr(bpy.ops, module), name)
+        props = op.get_rna_type().properties
+
+        class Props:
+            def __setattr__(self, key, value):
+                assert key in props, "%s has no property %s" % (idname, key)
+        self.items.append(("operator", idname))
+        return Props()
+
+    def template_list(self, listtype, list_id, data, name, active_data, active_name, **k):
+        assert hasattr(bpy.types, listtype), listtype
+        assert name in data.bl_rna.properties and active_name in active_data.bl_rna.properties
+        self.items.append(("list", listtype))
+
+
+def test_panel_draws_every_item(empty_scene, rng):
+    src, tgt = _pair(rng)
+    panel_type = bpy.types.MARIONETTE_PT_mocap_retarget
+    picks = bpy.context.scene.marionette_retarget
+    layout = _Layout()
+    panel_type.draw(type("P", (), {"layout": layout})(), bpy.context)
+    assert ("label", "Choose the target armature") in layout.items  # nothing picked yet
+    picks.source, picks.target = src, tgt
+    bpy.ops.marionette.retarget_find_bone_map()  # the panel's pickers
+    assert bpy.ops.marionette.retarget_detect_contacts() == {'FINISHED'}  # none in a random motion
+    contact = tgt.marionette_retarget.contacts.add()
+    contact.bone, contact.frame_start, contact.frame_end = "foot.L", 3, 9
+    layout = _Layout()
+    panel_type.draw(type("P", (), {"layout": layout})(), bpy.context)
+    kinds = {k for k, _ in layout.items}
+    assert {("list", "MARIONETTE_UL_bone_map"), ("list", "MARIONETTE_UL_contacts"),
+            ("operator", "marionette.retarget")} <= set(layout.items) and "prop" in kinds
+    for ui_list, coll in (("MARIONETTE_UL_bone_map", "bone_map"), ("MARIONETTE_UL_contacts", "contacts")):
+        items = getattr(tgt.marionette_retarget, coll)
+        assert len(items)
+        row = _Layout()
+        getattr(bpy.types, ui_list).draw_item(None, bpy.context, row, tgt.marionette_retarget, items[0], 0, None,
+                                              "", 0)
+        assert row.items
+    # The pickers drive the retarget too.
+    assert bpy.ops.marionette.retarget(frame_start=1, frame_end=10) == {'FINISHED'}
+    assert tgt.animation_data.action is not None
+
+
 def test_panel_and_operators_are_registered():
     assert bpy.types.MARIONETTE_PT_mocap_retarget.bl_parent_id == "MARIONETTE_PT_mocap"
     assert hasattr(bpy.types, "MARIONETTE_UL_bone_map") and hasattr(bpy.types, "MARIONETTE_UL_contacts")
