@@ -128,7 +128,12 @@ def test_frame_time_scale_range_and_current_frame(tmp_path, scene):
     assert np.abs(got - 2.0 * want).max() / size(want) <= 2e-5
 
 
-def test_operator_defaults_to_the_scene_range_through_invoke_and_is_in_the_export_menu():
+def test_frames_default_to_the_scene_range_and_the_operator_is_in_the_export_menu(tmp_path, scene):
+    build_rig()
+    scene.frame_start, scene.frame_end = 4, 15
+    path = tmp_path / "range.bvh"
+    assert bpy.ops.marionette.bvh_export(filepath=str(path)) == {'FINISHED'}
+    assert "Frames: 12\n" in open(path).read()
     from marionette.mocap import bvh_export
     assert bvh_export._menu in bpy.types.TOPBAR_MT_file_export._dyn_ui_initialize()
 
