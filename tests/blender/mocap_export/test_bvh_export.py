@@ -188,3 +188,34 @@ def test_marionette_ik_is_baked_in(tmp_path, open_fixture):
     assert export(path, frame_start=1, frame_end=20) == {'FINISHED'}
     got = world_heads(blender_import(str(path)), frames=frames, names=joint_names(obj))
     assert np.abs(got - want).max() / size(want) <= 1e-4
+
+
+def test_round_trip_through_marionettes_import_keeps_positions_and_native_orders(tmp_path, scene):
+    """BVH (every rotation order) -> bvh_import -> bvh_export NATIVE: each joint keeps its channel
+    order and the world joint positions are the original file's (float32 rig: 1e-5 of its size);
+    importing the export again gives them once more."""
+    import marionette.native as mn
+    from mocap_export_common import TO_BLENDER, mg
+    rng = np.random.default_rng(5)
+    take = mg.random_take(rng, joints=12, frames=30)
+    original = tmp_path / "original.bvh"
+    mg.write_bvh(str(original), take)
+    assert bpy.ops.marionette.bvh_import(filepath=str(original), rotation_mode='NATIVE', use_fps='FILE') == {'FINISHED'}
+    rig = bpy.context.active_object
+    want = mg.world_positions(take)
+    exported = tmp_path / "exported.bvh"
+    assert export(exported, frame_start=1, frame_end=30, rotation_order='NATIVE') == {'FINISHED'}
+    back = mn.bvh_read(str(exported))
+    index = [back['names'].index(n) for n in take['names']]
+    for j, k in enumerate(index):
+        assert [c for c in back['channels'][k] if c.endswith("rotation")] == \
+            [c for c in take['channels'][j] if c.endswith("rotation")]
+    got = mg.world_positions(back)[:, index]
+    assert np.abs(got - want).max() / size(want) <= 1e-5
+    assert abs(back['frame_time'] - take['frame_time']) <= 1e-6 * take['frame_time']
+    # And again through the importer: the same joints in Blender's axes.
+    assert bpy.ops.marionette.bvh_import(filepath=str(exported), use_fps='FILE') == {'FINISHED'}
+    again = bpy.context.active_object
+    assert again != rig
+    heads = world_heads(again, frames=range(1, 31), names=take['names'])
+    assert np.abs(heads - want @ TO_BLENDER.T).max() / size(want) <= 1e-5
