@@ -81,3 +81,24 @@ def run(ctx):
     ctx.record("retarget %d frames x %d bones" % (n_both, bones), n_both, ours,
                "Copy Rotation constraints + Bake Action", theirs,
                ours_error_m=round(ours_error, 7), baseline_error_m=round(theirs_error, 4))
+    _contacts(ctx, n_both)
+
+
+def _contacts(ctx, n):
+    """What holding the feet costs: a walk onto legs of other proportions, with contacts
+    (detection and limb IK on every planted frame) against without."""
+    from marionette.mocap import retarget
+    scenes.fresh()
+    src = rigs.armature("bench_src", rigs.BIPED)
+    rigs.animate_walk(src, list(range(1, n + 1)))
+    legs = {"LeftUpLeg": 1.25, "RightUpLeg": 1.25, "LeftLeg": 0.9, "RightLeg": 0.9}
+    tgt = rigs.armature("bench_tgt", rigs.target_bones(1.0, a_pose=False, segment_scale=legs))
+    t0 = time.perf_counter()
+    retarget.retarget(bpy.context, src, tgt, 1, n)
+    plain = (time.perf_counter() - t0) * 1e3
+    t0 = time.perf_counter()
+    _, info = retarget.retarget(bpy.context, src, tgt, 1, n, use_contacts=True)
+    held = (time.perf_counter() - t0) * 1e3
+    frames = sum(b - a + 1 for _, a, b in info["contacts"])
+    ctx.record("retarget %d-frame walk with contacts" % n, n, held, "the same without contacts", plain,
+               contacts=len(info["contacts"]), held_frames=frames)

@@ -94,8 +94,9 @@ def test_every_take_onto_the_rig(takes, tmp_path):
 def test_without_keep_source_only_the_rig_is_saved(takes, tmp_path):
     folder, rig = takes
     out = tmp_path / "out"
-    result = run("--source", str(folder), "--target", rig, "--output", str(out))
+    result = run("--source", str(folder), "--target", rig, "--output", str(out), "--contacts")
     assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.count(" contacts -> ") == 2, result.stdout
     bpy.ops.wm.open_mainfile(filepath=str(out / "walk_b.blend"))
     assert [o.name for o in bpy.data.objects if o.type == 'ARMATURE'] == ["rig"]
     assert [a.name for a in bpy.data.actions] == ["walk_b"]
