@@ -81,7 +81,8 @@ def bvh_import_row(ctx):
     """BVH import of a generated 20,000-frame x 31-joint take: bpy.ops.marionette.bvh_import
     against Blender's bundled importer (its 'rU' open patched), one run each, ours first, each
     in a fresh scene. Both key every file frame with Euler curves in each joint's channel order
-    (ours: use_fps='FILE', rotation_mode='NATIVE'; theirs: its defaults), the same key count."""
+    (ours: use_fps='FILE', rotation_mode='NATIVE'; theirs: its defaults), the same key count.
+    default_ms: ours with its defaults (quaternions, resampled at the scene's 24 fps)."""
     import builtins
     import time
 
@@ -101,6 +102,8 @@ def bvh_import_row(ctx):
         return ms, sum(len(c.keyframe_points) for c in action.fcurves)
 
     ours, keys = timed(lambda: bpy.ops.marionette.bvh_import(filepath=path, use_fps='FILE', rotation_mode='NATIVE'))
+    # and with the defaults: quaternions, resampled at the 24 fps scene's frames (the file is 120 fps)
+    default, default_keys = timed(lambda: bpy.ops.marionette.bvh_import(filepath=path))
     addon_utils.enable("io_anim_bvh", default_set=True)
     from io_anim_bvh import import_bvh
     import_bvh.open = lambda f, mode="r", *a, **k: builtins.open(f, mode.replace("U", ""), *a, **k)
@@ -108,10 +111,92 @@ def bvh_import_row(ctx):
     scenes.fresh()
     assert keys == their_keys, "the two imports keyed differently (%d, %d keys)" % (keys, their_keys)
     ctx.record("bvh_import (31 joints)", frames, ours, "import_anim.bvh (patched 'rU')", theirs,
-               keys=keys, speedup=round(theirs / ours, 2))
+               keys=keys, speedup=round(theirs / ours, 2), default_ms=round(default, 1), default_keys=default_keys)
+
+
+def _decimate(action, arm, mode, **settings):
+    """Blender's Graph Editor Decimate on every key of a copy of `action`, assigned to arm
+    (a Graph Editor area in the startup screen, as a context override; runs in -b).
+    Returns (the copy, ms)."""
+    import time
+
+    import bpy
+    copy = action.copy()
+    arm.animation_data.action = copy
+    window = bpy.context.window_manager.windows[0]
+    area = window.screen.areas[0]
+    old_type, area.type = area.type, 'GRAPH_EDITOR'
+    area.spaces.active.dopesheet.show_only_selected = False
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    try:
+        with bpy.context.temp_override(window=window, area=area, region=region):
+            t0 = time.perf_counter()
+            assert bpy.ops.graph.decimate(mode=mode, **settings) == {'FINISHED'}
+            ms = (time.perf_counter() - t0) * 1e3
+    finally:
+        area.type = old_type
+    return copy, ms
+
+
+def keyframe_reduce_rows(ctx):
+    """keyframe_reduce: bpy.ops.marionette.keyframe_reduce(tolerance=0.01) of a smooth random
+    take (31 bones in every rotation mode, root motion, one scaled bone, a key on every frame of
+    112 channels; tests/blender/keyframe_reduce's builder). At 2,000 frames against Blender's
+    Graph Editor Decimate on the same action: mode 'ERROR' with the same 0.01 as its per-curve
+    margin, and mode 'RATIO' at our key count; every joint error is Blender's (frame_set, world
+    heads and tails, against the dense action). At 20,000 frames ours alone: Decimate took
+    minutes there on these shared cores (it is ~11 s at 2,000)."""
+    import time
+
+    import bpy
+    import scenes
+    sys.path.insert(0, os.path.join(SOURCE, "tests", "blender", "keyframe_reduce"))
+    import reduce_testing as rt
+
+    tol = 0.01
+
+    def take(n):
+        scenes.fresh()
+        arm = rt.armature(chains=5, chain_length=6)
+        return arm, rt.dense_action(arm, np.arange(1, n + 1), np.random.default_rng(17))
+
+    def keys(action):
+        return sum(len(fc.keyframe_points) for fc in action.fcurves)
+
+    def reduce(arm):
+        t0 = time.perf_counter()
+        assert bpy.ops.marionette.keyframe_reduce(tolerance=tol) == {'FINISHED'}
+        return arm.animation_data.action, (time.perf_counter() - t0) * 1e3
+
+    n = 300 if ctx.quick else 1000
+    arm, dense = take(n)
+    frames = np.arange(1, n + 1)
+    truth = rt.blender_joints(arm, dense, frames)
+
+    def error(action):
+        return float(np.linalg.norm(rt.blender_joints(arm, action, frames) - truth, axis=2).max())
+
+    ours, ours_ms = reduce(arm)
+    decimated, dec_ms = _decimate(dense, arm, 'ERROR', remove_error_margin=tol)
+    matched, _ = _decimate(dense, arm, 'RATIO', factor=1 - keys(ours) / keys(dense))
+    ctx.record("keyframe_reduce", n, ours_ms, "graph.decimate ERROR (same 0.01)", dec_ms,
+               joints=31, channels=len(dense.fcurves), tolerance=tol, keys=keys(dense), ours_keys=keys(ours),
+               ours_ratio=round(keys(dense) / keys(ours), 2), ours_error=round(error(ours), 5),
+               decimate_keys=keys(decimated), decimate_error=round(error(decimated), 5),
+               decimate_ratio_mode_keys=keys(matched), decimate_ratio_mode_error=round(error(matched), 5))
+    if ctx.quick:
+        return
+    n = 20000
+    arm, dense = take(n)
+    ours, ours_ms = reduce(arm)
+    ctx.record("keyframe_reduce (long take)", n, ours_ms, "none (Decimate not run)", 0,
+               joints=31, channels=len(dense.fcurves), tolerance=tol, keys=keys(dense), ours_keys=keys(ours),
+               ours_ratio=round(keys(dense) / keys(ours), 2),
+               ours_error=round(float(ours["marionette_worst_error"]), 5))
 
 
 def run(ctx):
     import marionette.native as native
     bvh_read_row(ctx, native)
     bvh_import_row(ctx)
+    keyframe_reduce_rows(ctx)
