@@ -233,6 +233,31 @@ def test_bad_input_reports_and_changes_nothing(empty_scene, rng):
     assert set(bpy.data.actions) == actions and tgt.animation_data is None
 
 
+def test_cmu_source_with_a_constraint_onto_a_rig_with_a_root_bone(empty_scene, rng):
+    """Another pair of conventions (CMU/Acclaim names onto Mixamo's), the source's evaluated pose
+    (a Copy Rotation constraint at half influence on top of its keys) and a target whose hips
+    hang from an unmapped root bone lying on the ground, turned, away from the origin."""
+    from test_bone_map import CMU, MIXAMO
+    src = rigs.armature("src", [(CMU[n], p and CMU[p], h, t, c) for n, p, h, t, c in rigs.BIPED],
+                        rigs.random_rolls(rng, CMU.values()))
+    rigs.animate_random(src, rng, FRAMES)
+    c = src.pose.bones["upperback"].constraints.new('COPY_ROTATION')
+    c.target, c.subtarget, c.influence = src, "lfemur", 0.5
+    rows = [(MIXAMO[n], MIXAMO[p] if p else "root", h, t, c)
+            for n, p, h, t, c in rigs.target_bones(1.3, a_pose=True, rename=None)]
+    tgt = rigs.armature("tgt", [("root", None, (0.5, 0.3, 0.0), (0.5, 0.8, 0.0), False)] + rows,
+                        rigs.random_rolls(rng, ["root"] + [r[0] for r in rows]))
+    assert bpy.ops.marionette.retarget(source="src", target="tgt", frame_start=1, frame_end=40) == {'FINISHED'}
+    assert not [fc for fc in tgt.animation_data.action.fcurves if '"root"' in fc.data_path]
+    names = [CMU[n] for n, *_ in rigs.BIPED]
+    ps = rigs.joint_positions(src, FRAMES, names)
+    pt = rigs.joint_positions(tgt, FRAMES, [MIXAMO[n] for n, *_ in rigs.BIPED])
+    err = np.abs(pt - 1.3 * ps).max()
+    assert err <= 1e-4, err
+    bpy.context.scene.frame_set(10)
+    assert np.abs(np.array(tgt.pose.bones["root"].matrix) - np.array(tgt.data.bones["root"].matrix_local)).max() < 1e-6
+
+
 class _Layout:
     """A stand-in for a panel's layout (-b has no window to draw in) that checks every item
     it is given as Blender's UI would: properties exist on their data, operators and lists
