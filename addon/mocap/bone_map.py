@@ -10,7 +10,7 @@ are paired in hierarchy order. The map is stored on the TARGET armature object
 import re
 
 import bpy
-from bpy.props import BoolProperty, CollectionProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, CollectionProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 from .contacts import MarionetteContact
 
@@ -134,6 +134,17 @@ class MarionetteRetargetScene(bpy.types.PropertyGroup):
                             description="Armature whose motion is retargeted")
     target: PointerProperty(name="Target", type=bpy.types.Object, poll=_is_armature,
                             description="Armature that receives the motion")
+    # The panel's contact options, passed to its Detect Contacts and Retarget buttons.
+    use_contacts: BoolProperty(name="Hold Contacts", default=False,
+                               description="Hold planted feet (and hands) in place with limb IK")
+    use_hands: BoolProperty(name="Hands", default=False, description="Detect hand contacts too")
+    contact_speed: FloatProperty(name="Speed", default=0.5, min=0.0,
+                                 description="Largest effector speed of a contact, in leg lengths per second")
+    contact_height: FloatProperty(name="Height", default=0.1, min=0.0,
+                                  description="Largest height above the effector's lowest, in leg lengths")
+    contact_min_frames: IntProperty(name="Min Frames", default=3, min=1, description="Shortest contact kept")
+    contact_blend: IntProperty(name="Blend", default=3, min=0,
+                               description="Frames over which IK eases in before and out after a contact")
 
 
 def store(obj, pairs):

@@ -422,14 +422,32 @@ class MARIONETTE_PT_mocap_retarget(MocapSubPanel, bpy.types.Panel):
         layout.operator(bone_map.MARIONETTE_OT_retarget_find_bone_map.bl_idname, icon='VIEWZOOM')
         layout.template_list("MARIONETTE_UL_bone_map", "", settings, "bone_map", settings, "bone_map_index", rows=4)
         box = layout.box()
-        box.label(text="Contacts")
-        box.operator(contacts.MARIONETTE_OT_retarget_detect_contacts.bl_idname, icon='SNAP_ON')
-        box.template_list("MARIONETTE_UL_contacts", "", settings, "contacts", settings, "contacts_index", rows=3)
-        row = layout.row(align=True)
-        op = row.operator(MARIONETTE_OT_retarget.bl_idname, icon='ARMATURE_DATA')
-        op.use_contacts = False
-        op = row.operator(MARIONETTE_OT_retarget.bl_idname, text="Retarget with Contacts")
-        op.use_contacts, op.contacts_from = True, 'STORED' if len(settings.contacts) else 'DETECT'
+        box.prop(picks, "use_contacts")
+        col = box.column(align=True)
+        col.active = picks.use_contacts
+        row = col.row(align=True)
+        row.prop(picks, "contact_speed")
+        row.prop(picks, "contact_height")
+        row = col.row(align=True)
+        row.prop(picks, "contact_min_frames")
+        row.prop(picks, "contact_blend")
+        col.prop(picks, "use_hands")
+        op = col.operator(contacts.MARIONETTE_OT_retarget_detect_contacts.bl_idname, icon='SNAP_ON')
+        _contact_options(op, picks)
+        col.template_list("MARIONETTE_UL_contacts", "", settings, "contacts", settings, "contacts_index", rows=3)
+        op = layout.operator(MARIONETTE_OT_retarget.bl_idname, icon='ARMATURE_DATA')
+        _contact_options(op, picks)
+        op.use_contacts = picks.use_contacts
+        if picks.use_contacts:  # hold what the list shows (edited or not); detect when it is empty
+            op.contacts_from = 'STORED' if len(settings.contacts) else 'DETECT'
+
+
+def _contact_options(op, picks):
+    op.use_hands = picks.use_hands
+    op.contact_speed, op.contact_height = picks.contact_speed, picks.contact_height
+    op.contact_min_frames = picks.contact_min_frames
+    if hasattr(op, "contact_blend"):
+        op.contact_blend = picks.contact_blend
 
 
 classes = (MARIONETTE_OT_retarget, MARIONETTE_PT_mocap_retarget)
