@@ -349,6 +349,7 @@ def armature_from_take(context, take, name, scale=1.0, frame_start=1, rotation_m
     if context.mode != 'OBJECT' and context.view_layer.objects.active is not None:
         bpy.ops.object.mode_set(mode='OBJECT')
     arm = obj = action = None
+    active, selected = context.view_layer.objects.active, list(context.view_layer.objects.selected)
     progress = Progress(context, J + 2, "importing " + name, lines=0)
     try:
         arm = bpy.data.armatures.new(name)
@@ -410,6 +411,9 @@ def armature_from_take(context, take, name, scale=1.0, frame_start=1, rotation_m
         for block, collection in ((obj, bpy.data.objects), (arm, bpy.data.armatures), (action, bpy.data.actions)):
             if block is not None:
                 collection.remove(block)
+        for other in selected:
+            other.select_set(True)
+        context.view_layer.objects.active = active
         raise
     finally:
         progress.end()

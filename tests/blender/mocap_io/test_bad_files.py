@@ -76,3 +76,28 @@ def test_missing_file_reports(tmp_path):
     with pytest.raises(RuntimeError):
         bpy.ops.marionette.bvh_import(filepath=str(tmp_path / "none.bvh"))
     assert counts() == before
+
+
+def test_a_failure_while_building_leaves_nothing(tmp_path, monkeypatch):
+    # past the reader: the builder removes its half-made object, armature and action
+    from marionette.mocap import take_armature
+
+    def broken(*args):
+        raise RuntimeError("disk full")
+    monkeypatch.setattr(take_armature._CurveWriter, "write", broken)
+    path = tmp_path / "good.bvh"
+    path.write_text(GOOD)
+    before, active = counts(), bpy.context.view_layer.objects.active
+    with pytest.raises(RuntimeError, match="disk full"):
+        bpy.ops.marionette.bvh_import(filepath=str(path))
+    assert counts() == before and bpy.context.mode == 'OBJECT'
+    assert bpy.context.view_layer.objects.active == active and bpy.context.selected_objects == [active]
+
+
+def test_imports_from_another_objects_edit_mode(tmp_path):
+    bpy.ops.mesh.primitive_cube_add()
+    bpy.ops.object.mode_set(mode='EDIT')
+    path = tmp_path / "good.bvh"
+    path.write_text(GOOD)
+    assert bpy.ops.marionette.bvh_import(filepath=str(path)) == {'FINISHED'}
+    assert bpy.context.mode == 'OBJECT' and bpy.context.active_object.type == 'ARMATURE'
