@@ -264,6 +264,9 @@ class MARIONETTE_OT_bvh_export(bpy.types.Operator, ExportHelper):
         if obj is None or obj.type != 'ARMATURE':
             cls.poll_message_set("Select an armature to export")
             return False
+        if context.mode == 'EDIT_ARMATURE':  # its bones are not written back until Edit Mode ends
+            cls.poll_message_set("Leave Edit Mode to export")
+            return False
         return True
 
     def _scene_range(self, context):

@@ -154,7 +154,18 @@ def test_bad_input_writes_nothing(tmp_path, scene):
     with pytest.raises(RuntimeError, match="Select an armature"):
         export(tmp_path / "none.bvh")
     _no_new_files(folder, before)
+    # An armature with no bones, and one in Edit Mode.
+    empty = bpy.data.objects.new("no bones", bpy.data.armatures.new("no bones"))
+    scene.collection.objects.link(empty)
+    bpy.context.view_layer.objects.active = empty
+    with pytest.raises(RuntimeError, match="has no bones"):
+        export(tmp_path / "nobones.bvh")
     rig = build_rig()
+    bpy.ops.object.mode_set(mode='EDIT')
+    with pytest.raises(RuntimeError, match="Leave Edit Mode"):
+        export(tmp_path / "edit.bvh")
+    bpy.ops.object.mode_set(mode='OBJECT')
+    _no_new_files(folder, before)
     scene.frame_set(5)
     # An empty range, a folder that does not exist, a folder as the path.
     with pytest.raises(RuntimeError, match="empty frame range"):
