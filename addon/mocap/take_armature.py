@@ -70,18 +70,19 @@ def quat_to_matrix(q):
 
 
 def matrix_to_quat(m):
-    """(..., 3, 3) rotations to (..., 4) unit quaternions, w >= 0 (Shepperd's branch choice)."""
+    """(..., 3, 3) rotations to (..., 4) unit quaternions, w >= 0 (Shepperd's method: built from
+    the largest of the trace and the diagonal, so nothing divides by a small number)."""
     m = np.asarray(m, dtype=np.float64)
-    t = np.stack((m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2],
-                  m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]), -1)
-    k = np.argmax(t, axis=-1)
-    q = np.empty(m.shape[:-2] + (4,))
-    r = {0: np.stack((1 + t[..., 0], m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]), -1),
-         1: np.stack((m[..., 2, 1] - m[..., 1, 2], 1 + 2 * m[..., 0, 0] - t[..., 0], m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]), -1),
-         2: np.stack((m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0], 1 + 2 * m[..., 1, 1] - t[..., 0], m[..., 1, 2] + m[..., 2, 1]), -1),
-         3: np.stack((m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1], 1 + 2 * m[..., 2, 2] - t[..., 0]), -1)}
-    for branch, value in r.items():
-        q[k == branch] = value[k == branch]
+    d = np.stack((m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]), -1)
+    tr = d.sum(-1)
+    k = np.argmax(np.concatenate((tr[..., None], d), -1), axis=-1)
+    s21, s02, s10 = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
+    a01, a02, a12 = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
+    candidates = np.stack((np.stack((1 + tr, s21, s02, s10), -1),
+                           np.stack((s21, 1 + 2 * d[..., 0] - tr, a01, a02), -1),
+                           np.stack((s02, a01, 1 + 2 * d[..., 1] - tr, a12), -1),
+                           np.stack((s10, a02, a12, 1 + 2 * d[..., 2] - tr), -1)), -2)
+    q = np.take_along_axis(candidates, k[..., None, None], axis=-2)[..., 0, :]
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     return q * np.where(q[..., :1] < 0, -1.0, 1.0)
 

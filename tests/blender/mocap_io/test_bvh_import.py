@@ -101,7 +101,8 @@ def test_bones_follow_the_hierarchy(tmp_path):
     bones = marionette_import(path).data.bones
     blender = lambda v: np.array([v[0], -v[2], v[1]], float)  # noqa: E731
     np.testing.assert_allclose(bones['Hips'].head_local, blender([0, 9, 0]), atol=1e-6)
-    np.testing.assert_allclose(bones['Hips'].tail_local, blender(((0, 11, 0) + np.array([1, 8, 0]) + (-2, 9, 0)) / 3), atol=1e-6)
+    hips_tail = (np.array([0, 11, 0]) + (1, 8, 0) + (-2, 9, 0)) / 3  # the mean of its children's heads
+    np.testing.assert_allclose(bones['Hips'].tail_local, blender(hips_tail), atol=1e-6)
     np.testing.assert_allclose(bones['Spine'].tail_local, blender([0, 14, 1]), atol=1e-6)
     np.testing.assert_allclose(bones['Head'].tail_local, blender([0, 15, 1]), atol=1e-6)
     np.testing.assert_allclose(bones['LeftLeg'].tail_local, blender([1, 4, 0]), atol=1e-6)
