@@ -235,6 +235,9 @@ def export_bvh(context, obj, filepath, frame_start, frame_end, rotation_order='Z
     os.close(fd)
     try:
         native.bvh_write(tmp, take)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # an ordinary file's mode, not mkstemp's private 0600
         os.replace(tmp, filepath)
     except BaseException:
         if os.path.exists(tmp):

@@ -118,6 +118,9 @@ def test_frame_time_scale_range_and_current_frame(tmp_path, scene):
     path = tmp_path / "scaled.bvh"
     assert export(path, frame_start=3, frame_end=12, scale=2.0) == {'FINISHED'}
     assert scene.frame_current == 7
+    umask = os.umask(0)
+    os.umask(umask)
+    assert os.stat(path).st_mode & 0o777 == 0o666 & ~umask
     text = open(path).read()
     assert "Frames: 10\n" in text
     frame_time = float(text.split("Frame Time:")[1].split()[0])
