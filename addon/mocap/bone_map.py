@@ -195,13 +195,13 @@ class MARIONETTE_UL_bone_map(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
         row = layout.row(align=True)
         row.prop(item, "enabled", text="")
+        split = row.split(factor=0.5, align=True)  # source | target, half the width each
         source = context.scene.marionette_retarget.source
         if source is not None and source.type == 'ARMATURE':
-            row.prop_search(item, "source", source.data, "bones", text="")
+            split.prop_search(item, "source", source.data, "bones", text="", icon='NONE')
         else:
-            row.prop(item, "source", text="")
-        row.label(icon='FORWARD')
-        row.prop_search(item, "target", data.id_data.data, "bones", text="")
+            split.prop(item, "source", text="")
+        split.prop_search(item, "target", data.id_data.data, "bones", text="", icon='NONE')
 
 
 classes = (MarionetteBoneMapItem, MarionetteRetargetSettings, MarionetteRetargetScene,
