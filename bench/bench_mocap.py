@@ -141,11 +141,12 @@ def _decimate(action, arm, mode, **settings):
 def keyframe_reduce_rows(ctx):
     """keyframe_reduce: bpy.ops.marionette.keyframe_reduce(tolerance=0.01) of a smooth random
     take (31 bones in every rotation mode, root motion, one scaled bone, a key on every frame of
-    112 channels; tests/blender/keyframe_reduce's builder). At 2,000 frames against Blender's
+    112 channels; tests/blender/keyframe_reduce's builder). At 1,000 frames against Blender's
     Graph Editor Decimate on the same action: mode 'ERROR' with the same 0.01 as its per-curve
-    margin, and mode 'RATIO' at our key count; every joint error is Blender's (frame_set, world
-    heads and tails, against the dense action). At 20,000 frames ours alone: Decimate took
-    minutes there on these shared cores (it is ~11 s at 2,000)."""
+    margin, and mode 'RATIO' at our key count (extra fields); every joint error there is Blender's
+    (frame_set, world heads and tails, against the dense action). At 20,000 frames x 31 joints
+    ours alone, its error the one it reports (its FK is checked against Blender's in the tests):
+    Decimate runs at ~16 ms a frame here (16 s for 1,000 frames), ~5 minutes for that take."""
     import time
 
     import bpy

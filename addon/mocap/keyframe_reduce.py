@@ -59,6 +59,9 @@ def _keys(fc, mask=None):
     _KEY_FIELDS in bulk, the handle types key by key (only the masked keys are visited)."""
     n = len(fc.keyframe_points)
     keys = {}
+    if mask is not None and not mask.any():  # nothing to read (the usual case: the whole action reduced)
+        return {**{name: np.empty((0, width) if width > 1 else 0, dtype) for name, width, dtype in _KEY_FIELDS},
+                **{name: [] for name in _HANDLE_TYPES}}
     for name, width, dtype in _KEY_FIELDS:
         a = np.empty(n * width, dtype=dtype)
         fc.keyframe_points.foreach_get(name, a)
@@ -114,42 +117,57 @@ class Channels:
 # ---------------------------------------------------------------- forward kinematics
 
 
-def _quaternion_matrices(q):
-    """(F, 3, 3) from (F, 4) quaternions (w, x, y, z), normalised first as Blender's pose
-    evaluation does (a zero quaternion becomes (0, 1, 0, 0), as BLI's normalize_qt)."""
-    n = np.linalg.norm(q, axis=1, keepdims=True)
-    q = np.where(n > 0, q / np.where(n > 0, n, 1), np.array([0.0, 1.0, 0.0, 0.0]))
-    w, x, y, z = q.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], 1)
+# Frames run along the last axis (structure of arrays): a bone's rotation is 3 x 3 rows of
+# (F,) arrays, so each product is a few whole-array multiply-adds (measured at 20,000 frames:
+# 0.5 ms a 3x3 product, against 1.6 ms for np.matmul of (F, 3, 3) stacks, 5 ms for einsum).
 
 
-def _axis_matrices(axis, angle):
-    """(F, 3, 3) rotations by angle (F,) about coordinate axis 0, 1 or 2."""
-    c, s = np.cos(angle), np.sin(angle)
-    i, j = {0: (1, 2), 1: (2, 0), 2: (0, 1)}[axis]
-    m = np.zeros((len(angle), 3, 3))
-    m[:, axis, axis] = 1
-    m[:, i, i], m[:, i, j], m[:, j, i], m[:, j, j] = c, -s, s, c
-    return m
+def _quaternion_matrix(w, x, y, z):
+    """3 x 3 nested lists of (F,) arrays from quaternion components, normalised first as
+    Blender's pose evaluation does (a zero quaternion becomes (0, 1, 0, 0), as BLI's normalize_qt)."""
+    n = np.sqrt(w * w + x * x + y * y + z * z)
+    ok = n > 0
+    inv = np.where(ok, 1 / np.where(ok, n, 1), 0)
+    w, x, y, z = w * inv, np.where(ok, x * inv, 1.0), y * inv, z * inv
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
 
 
-def _rotation_matrices(mode, v):
+def _rotation_matrix(mode, v):
+    """The rotation of channel rows v ((size, F)) in Blender's rotation mode, as _quaternion_matrix."""
     if mode == 'QUATERNION':
-        return _quaternion_matrices(v)
+        return _quaternion_matrix(*v)
     if mode == 'AXIS_ANGLE':  # (angle, x, y, z); a zero axis is no rotation (axis_angle_to_mat3)
-        angle, axis = v[:, 0], v[:, 1:]
-        n = np.linalg.norm(axis, axis=1)
+        angle, axis = v[0], v[1:]
+        n = np.sqrt((axis * axis).sum(axis=0))
         half = np.where(n > 0, angle, 0.0) / 2
-        u = axis / np.where(n > 0, n, 1)[:, None]
-        return _quaternion_matrices(np.column_stack([np.cos(half), u * np.sin(half)[:, None]]))
-    m = None  # Euler 'XYZ': X applied first, R = Rz Ry Rx (mathutils' convention)
+        u = axis / np.where(n > 0, n, 1)
+        sin = np.sin(half)
+        return _quaternion_matrix(np.cos(half), u[0] * sin, u[1] * sin, u[2] * sin)
+    q = None  # Euler 'XYZ': X applied first, R = Rz Ry Rx (mathutils' convention), as unit quaternions
+    zero = np.zeros(v.shape[1])
     for letter in mode:
-        r = _axis_matrices("XYZ".index(letter), v[:, "XYZ".index(letter)])
-        m = r if m is None else r @ m
-    return m
+        axis = "XYZ".index(letter)
+        half = v[axis] / 2
+        r = [np.cos(half), zero, zero, zero]
+        r[1 + axis] = np.sin(half)
+        if q is None:
+            q = r
+        else:  # q = r * q (Hamilton product)
+            (aw, ax, ay, az), (bw, bx, by, bz) = r, q
+            q = [aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                 aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw]
+    return _quaternion_matrix(*q)
+
+
+def _product(A, B):
+    """A @ B for 3 x 3 nested lists whose entries are (F,) arrays or numbers."""
+    return [[A[i][0] * B[0][k] + A[i][1] * B[1][k] + A[i][2] * B[2][k] for k in range(3)] for i in range(3)]
+
+
+def _apply(A, v):
+    return [A[i][0] * v[0] + A[i][1] * v[1] + A[i][2] * v[2] for i in range(3)]
 
 
 class Skeleton:
@@ -180,21 +198,27 @@ class Skeleton:
 
     def joints(self, channels, Y):
         """(F, 2J, 3) world-space heads then tails of every bone on every frame of Y."""
-        F, J = len(Y), len(self.parents)
-        pose = [None] * J
+        V = np.ascontiguousarray(Y.T)  # channels by frames
+        J = len(self.parents)
+        linear, origin = [None] * J, [None] * J  # per bone: world 3x3 (rotation and scale), head
+        world = self.world[:3, :3].tolist(), list(self.world[:3, 3])
         for j in self.order:
             (l0, l1), (r0, r1), (s0, s1) = channels.layout[j]
-            basis = np.zeros((F, 4, 4))
-            basis[:, :3, :3] = _rotation_matrices(self.modes[j], Y[:, r0:r1]) * Y[:, None, s0:s1]
-            basis[:, :3, 3] = Y[:, l0:l1]
-            basis[:, 3, 3] = 1
-            local = self.offsets[j] @ basis
-            p = self.parents[j]
-            pose[j] = local if p < 0 else pose[p] @ local
-        world = self.world @ np.stack(pose, axis=1)  # (F, J, 4, 4)
-        heads = world[:, :, :3, 3]
-        tails = heads + world[:, :, :3, 1] * self.lengths[None, :, None]
-        return np.concatenate([heads, tails], axis=1)
+            offset, p = self.offsets[j], self.parents[j]
+            rotation = _rotation_matrix(self.modes[j], V[r0:r1])
+            scaled = [[rotation[i][k] * V[s0 + k] for k in range(3)] for i in range(3)]
+            local = _product(offset[:3, :3].tolist(), scaled)
+            t = [offset[i, 3] + v for i, v in enumerate(_apply(offset[:3, :3].tolist(), V[l0:l1]))]
+            outer, at = world if p < 0 else (linear[p], origin[p])
+            linear[j] = _product(outer, local)
+            origin[j] = [a + b for a, b in zip(at, _apply(outer, t))]
+        F = Y.shape[0]
+        out = np.empty((F, 2 * J, 3))
+        for j in range(J):
+            for i in range(3):
+                out[:, j, i] = origin[j][i]
+                out[:, J + j, i] = origin[j][i] + linear[j][i][1] * self.lengths[j]
+        return out
 
 
 # ---------------------------------------------------------------- the fit
@@ -212,41 +236,93 @@ def _as_stored(frames, knots, values, slopes):
     return t, v, s
 
 
-def reduce_channels(frames, channels, skeleton, tolerance, progress=None):
+class _Fit:
+    """Fits of the animated channels on given knots, and their joints' error on every frame."""
+
+    def __init__(self, frames, channels, skeleton):
+        self.frames, self.channels, self.skeleton = frames, channels, skeleton
+        self.fitted_Y = channels.Y.copy()
+        self.original = skeleton.joints(channels, channels.Y)
+
+    def __call__(self, knots):
+        """(values, slopes, per-frame worst joint error) of the fit on knots (indices into frames)."""
+        frames, animated = self.frames, self.channels.animated
+        values, slopes = native.hermite_fit(frames, self.channels.Y[:, animated], frames[knots], SMOOTHING)
+        t, v, s = _as_stored(frames, knots, values, slopes)
+        self.fitted_Y[:, animated] = native.hermite_evaluate(t, v, s, frames)
+        joints = self.skeleton.joints(self.channels, self.fitted_Y)
+        return values, slopes, np.sqrt(((joints - self.original) ** 2).sum(axis=2)).max(axis=1)
+
+
+def _segment_errors(knots, error):
+    """Per segment: the worst error of its interior frames (-1 when it has none) and of all its
+    frames, its two knots included."""
+    interior = error.copy()
+    interior[knots] = -1
+    segment = np.clip(np.searchsorted(knots, np.arange(len(error)), side='right') - 1, 0, len(knots) - 2)
+    seg_interior = np.full(len(knots) - 1, -1.0)
+    np.maximum.at(seg_interior, segment, interior)
+    return seg_interior, np.maximum(seg_interior, np.maximum(error[knots[:-1]], error[knots[1:]]))
+
+
+def _non_adjacent(order):
+    """Of indices in order of preference, those not next to one taken before."""
+    chosen = set()
+    for k in order:
+        if k - 1 not in chosen and k + 1 not in chosen:
+            chosen.add(int(k))
+    return sorted(chosen)
+
+
+def reduce_channels(frames, channels, skeleton, tolerance, progress=None, prune_rounds=6):
     """(knots as indices into frames, values, slopes, worst error) of the shared-knot fit
     whose forward kinematics stays within tolerance of the original's on every frame."""
-    Y = channels.Y
-    target = channels.animated
-    fitted_Y = Y.copy()
-    original = skeleton.joints(channels, Y)
+    fit, limit = _Fit(frames, channels, skeleton), tolerance * TARGET
     knots = np.array([0, len(frames) - 1])
     while True:
-        values, slopes = native.hermite_fit(frames, Y[:, target], frames[knots], SMOOTHING)
-        t, v, s = _as_stored(frames, knots, values, slopes)
-        fitted_Y[:, target] = native.hermite_evaluate(t, v, s, frames)
-        error = np.linalg.norm(skeleton.joints(channels, fitted_Y) - original, axis=2).max(axis=1)
-        worst = float(error.max())
+        values, slopes, error = fit(knots)
         if progress is not None:
-            progress.update(int((error <= tolerance * TARGET).sum()), "frames within tolerance, %d keys" % len(knots))
-        if worst <= tolerance * TARGET:
-            return knots, values, slopes, worst
+            progress.update(int((error <= limit).sum()), "frames within tolerance, %d keys" % len(knots))
+        if error.max() <= limit:
+            break
         # A least-squares fit does not interpolate its knots, so a frame that exceeds may be a
-        # knot: each segment whose frames, its two knots included, exceed gets one new knot.
-        interior = error.copy()
-        interior[knots] = -1
-        segment = np.clip(np.searchsorted(knots, np.arange(len(frames)), side='right') - 1, 0, len(knots) - 2)
-        seg_interior = np.full(len(knots) - 1, -1.0)
-        np.maximum.at(seg_interior, segment, interior)
-        seg_closed = np.maximum(seg_interior, np.maximum(error[knots[:-1]], error[knots[1:]]))
-        bad = np.flatnonzero((seg_closed > tolerance * TARGET) & (seg_interior >= 0))
+        # knot: every segment whose frames, its two knots included, exceed gets one new knot.
+        # (Also tried: worst first and never two neighbours in one round; on 1,000 and 5,000
+        # frames of the bench's take that ended with more keys, 38 and 156 against 33 and 154.)
+        seg_interior, seg_closed = _segment_errors(knots, error)
+        bad = np.flatnonzero((seg_closed > limit) & (seg_interior >= 0))
         if len(bad) == 0:  # only knots on consecutive frames exceed: nothing left to add
-            return knots, values, slopes, worst
+            return knots, values, slopes, float(error.max())
         new = []
-        for k in bad:  # the worst frame of its middle half: a fit's error peaks at a long segment's
-            a, b = knots[k], knots[k + 1]  # ends, and a knot beside another would creep along
-            lo, hi = a + max(1, (b - a) // 4), b - max(1, (b - a) // 4)
-            new.append(lo + int(np.argmax(error[lo:hi + 1])))
+        for k in bad:
+            a, b = knots[k], knots[k + 1]  # the worst frame of its middle half: a fit's error peaks
+            lo, hi = a + max(1, (b - a) // 4), b - max(1, (b - a) // 4)  # at a long segment's ends,
+            new.append(lo + int(np.argmax(error[lo:hi + 1])))  # and a knot beside one would creep
         knots = np.union1d(knots, np.array(new, dtype=np.int64))
+    # Then fewer: drop knots whose segments have the most room left (never two neighbours at
+    # once), keep the drop if every frame stays within tolerance, else put back the knots of the
+    # segments that went over and check again.
+    for _ in range(prune_rounds):
+        if len(knots) <= 2:
+            break
+        _, seg_closed = _segment_errors(knots, error)
+        room = np.maximum(seg_closed[:-1], seg_closed[1:])  # per interior knot (1 .. K-2)
+        drop = _non_adjacent(1 + np.argsort(room, kind='stable'))
+        if not drop:
+            break
+        trial = np.delete(knots, drop)
+        v, s, e = fit(trial)
+        if e.max() > limit:
+            _, over = _segment_errors(trial, e)
+            back = [knots[k] for k in drop if over[np.searchsorted(trial, knots[k]) - 1] > limit]
+            trial = np.union1d(trial, np.array(back, dtype=np.int64))
+            if len(trial) == len(knots):
+                break
+            v, s, e = fit(trial)
+            if e.max() > limit:
+                break
+        knots, values, slopes, error = trial, v, s, e
+    return knots, values, slopes, float(error.max())
 
 
 # ---------------------------------------------------------------- writing
@@ -368,7 +444,8 @@ class MARIONETTE_OT_keyframe_reduce(bpy.types.Operator):
         except Refused as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
-        with Progress(context, len(frames), "keyframe_reduce", lines=0) as progress:
+        lines = 10 if len(frames) >= 5000 else 0  # console lines on long takes only
+        with Progress(context, len(frames), "keyframe_reduce", lines=lines) as progress:
             knots, values, slopes, worst = reduce_channels(frames, channels, skeleton, self.tolerance, progress)
         new = write_action(action, self.name or action.name + "_reduced", channels, frames, knots, values, slopes)
         old_keys = sum(len(_keys_in(fc, frames[0], frames[-1])) for fc in channels.curves if fc is not None)
