@@ -156,7 +156,7 @@ def test_planted_feet_hold_with_contacts_and_skate_without(empty_scene):
                   - source_walk[0, 0, 0]).max() < 1e-5, "the source's foot is planted"
 
     assert bpy.ops.marionette.retarget(source="src", target="tgt", frame_start=1, frame_end=80) == {'FINISHED'}
-    free = rigs.joint_positions(tgt, frames, ["foot.L", "hips"])
+    free = rigs.joint_positions(tgt, frames, ["foot.L", "hips", "shin.L"])
     # Root motion: the source's displacement times the ratio of hip-to-ankle lengths.
     ratio = (0.43 * 1.25 + 0.42 * 0.9) / (0.43 + 0.42)
     hips_rest = np.array(tgt.data.bones["hips"].head_local)
@@ -169,7 +169,13 @@ def test_planted_feet_hold_with_contacts_and_skate_without(empty_scene):
     contacts = [(c.bone, c.frame_start, c.frame_end) for c in tgt.marionette_retarget.contacts]
     left = [(a, b) for bone, a, b in contacts if bone == "foot.L"]
     assert len(left) == 2 and {bone for bone, _, _ in contacts} == {"foot.L", "foot.R"}
-    held = rigs.joint_positions(tgt, frames, ["foot.L"])[:, 0, 0]
+    held_joints = rigs.joint_positions(tgt, frames, ["foot.L", "shin.L"])
+    held = held_joints[:, 0, 0]
+    # The IK bends the same knee the same way (no flip: it moves about as far as the foot is
+    # corrected), and the foot keeps its retargeted direction.
+    assert np.linalg.norm(held_joints[:, 1, 0] - free[:, 2, 0], axis=1).max() < 0.06
+    foot_dir = lambda J: J[:, 0, 1] - J[:, 0, 0]  # noqa: E731
+    assert np.abs(foot_dir(held_joints) - foot_dir(free)).max() < 1e-5
     planted_runs = [(1, 23), (40, 63)]
     for (a, b), (pa, pb) in zip(left, planted_runs):
         # Detected from speed and height: the planted frames, plus the slow, low start of the swing.
