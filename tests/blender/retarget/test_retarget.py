@@ -122,6 +122,11 @@ def test_target_placed_elsewhere_keeps_its_place(empty_scene, rng):
     assert err <= 1e-4, err
     fc = tgt.animation_data.action.fcurves[0]
     assert tuple(fc.range()) == (5.0, 30.0)
+    # Without a range: the source action's.
+    bpy.context.scene.frame_set(7)
+    assert bpy.ops.marionette.retarget(source="src", target="tgt") == {'FINISHED'}
+    assert tuple(tgt.animation_data.action.frame_range) == tuple(src.animation_data.action.frame_range) == (1.0, 40.0)
+    assert bpy.context.scene.frame_current == 7, "the current frame is restored"
 
 
 def test_unmapped_bones_keep_their_rest(empty_scene, rng):
