@@ -300,27 +300,29 @@ def reduce_channels(frames, channels, skeleton, tolerance, progress=None, prune_
             new.append(lo + int(np.argmax(error[lo:hi + 1])))  # and a knot beside one would creep
         knots = np.union1d(knots, np.array(new, dtype=np.int64))
     # Then fewer: drop knots whose segments have the most room left (never two neighbours at
-    # once), keep the drop if every frame stays within tolerance, else put back the knots of the
-    # segments that went over and check again.
+    # once); while some frame exceeds, put back the dropped knots of the segments that went
+    # over (the fit is least squares, so a put-back can push a neighbour over: a few tries).
     for _ in range(prune_rounds):
         if len(knots) <= 2:
             break
         _, seg_closed = _segment_errors(knots, error)
         room = np.maximum(seg_closed[:-1], seg_closed[1:])  # per interior knot (1 .. K-2)
-        drop = _non_adjacent(1 + np.argsort(room, kind='stable'))
-        if not drop:
-            break
-        trial = np.delete(knots, drop)
-        v, s, e = fit(trial)
-        if e.max() > limit:
-            _, over = _segment_errors(trial, e)
-            back = [knots[k] for k in drop if over[np.searchsorted(trial, knots[k]) - 1] > limit]
-            trial = np.union1d(trial, np.array(back, dtype=np.int64))
+        dropped = knots[_non_adjacent(1 + np.argsort(room, kind='stable'))]
+        trial = np.setdiff1d(knots, dropped)
+        for _ in range(4):
             if len(trial) == len(knots):
                 break
             v, s, e = fit(trial)
-            if e.max() > limit:
+            if e.max() <= limit:
                 break
+            _, over = _segment_errors(trial, e)
+            missing = np.setdiff1d(dropped, trial)
+            back = missing[over[np.clip(np.searchsorted(trial, missing) - 1, 0, len(trial) - 2)] > limit]
+            if len(back) == 0:
+                break
+            trial = np.union1d(trial, back)
+        if len(trial) == len(knots) or e.max() > limit:
+            break
         knots, values, slopes, error = trial, v, s, e
     return knots, values, slopes, float(error.max())
 
