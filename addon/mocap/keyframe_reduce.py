@@ -112,6 +112,20 @@ class Channels:
             self.layout.append(spans)
         self.Y = np.stack(columns, axis=1) if columns else np.zeros((len(frames), 0))
         self.animated = np.array([fc is not None for fc in self.curves], dtype=bool)
+        self._continuous(arm)
+
+    def _continuous(self, arm):
+        """The same poses on smooth tracks: a quaternion's sign flips and an Euler angle's whole
+        turns between frames are no motion, but a curve fitted across one swings through it."""
+        for pb, (_, (r0, r1), _) in zip(arm.pose.bones, self.layout):
+            animated = self.animated[r0:r1]
+            if pb.rotation_mode == 'QUATERNION' and animated.all():
+                q = self.Y[:, r0:r1]
+                flips = np.concatenate([[0], np.cumsum((q[1:] * q[:-1]).sum(axis=1) < 0)])
+                self.Y[:, r0:r1] = np.where((flips % 2 == 1)[:, None], -q, q)
+            elif pb.rotation_mode not in ('QUATERNION', 'AXIS_ANGLE'):
+                for c in np.flatnonzero(animated):
+                    self.Y[:, r0 + c] = np.unwrap(self.Y[:, r0 + c])
 
 
 # ---------------------------------------------------------------- forward kinematics

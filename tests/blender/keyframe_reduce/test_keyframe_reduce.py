@@ -248,3 +248,33 @@ def test_binding_refuses_bad_input(native):
     bad[3, 1] = np.nan
     with pytest.raises(ValueError, match="row 3"):
         native.hermite_fit(t, bad, [0.0, 9.0])
+
+
+def test_quaternion_sign_flips_and_euler_turns_are_not_motion():
+    """The same smooth take with every quaternion negated and every Euler angle turned by 2 pi on
+    frames 200..399 (the same poses) reduces about as well, within the bound."""
+    def take(flipped):
+        fresh()
+        arm = rt.armature(chains=2, chain_length=3)
+        old = rt.dense_action(arm, np.arange(1, 601), np.random.default_rng(9))
+        if flipped:
+            for fc in old.fcurves:
+                mode = fc.data_path.rsplit(".", 1)[1]
+                if mode not in ("rotation_quaternion", "rotation_euler"):
+                    continue
+                co = np.empty(2 * len(fc.keyframe_points), np.float32)
+                fc.keyframe_points.foreach_get("co", co)
+                y = co[1::2]
+                inside = (co[0::2] >= 200) & (co[0::2] < 400)
+                y[inside] = -y[inside] if mode == "rotation_quaternion" else y[inside] + 2 * np.pi
+                co[1::2] = y
+                fc.keyframe_points.foreach_set("co", co)
+                fc.update()
+        assert bpy.ops.marionette.keyframe_reduce(tolerance=TOL) == {'FINISHED'}
+        new = arm.animation_data.action
+        return arm, old, new, len(new.fcurves[0].keyframe_points)
+
+    _, _, _, smooth_keys = take(False)
+    arm, old, new, flipped_keys = take(True)
+    assert flipped_keys <= smooth_keys + 4, (flipped_keys, smooth_keys)
+    assert blender_error(arm, old, new, np.arange(1, 601))[0] <= TOL
