@@ -278,3 +278,27 @@ def test_quaternion_sign_flips_and_euler_turns_are_not_motion():
     arm, old, new, flipped_keys = take(True)
     assert flipped_keys <= smooth_keys + 4, (flipped_keys, smooth_keys)
     assert blender_error(arm, old, new, np.arange(1, 601))[0] <= TOL
+
+
+@pytest.mark.parametrize("rotation_mode", ['QUATERNION', 'NATIVE'])
+def test_an_imported_bvh_take_reduces_within_the_bound(tmp_path, rotation_mode):
+    """A take from scripts/mocap_generate.py through marionette.bvh_import (its armature and keys
+    as an import leaves them): the bound holds on every frame, Blender measuring."""
+    sys.path.insert(0, os.path.join(os.environ.get("MARIONETTE_SOURCE", "."), "scripts"))
+    import mocap_generate
+    fresh()
+    take = mocap_generate.random_take(np.random.default_rng(4), joints=12, frames=240)
+    path = str(tmp_path / "take.bvh")
+    mocap_generate.write_bvh(path, take)
+    assert bpy.ops.marionette.bvh_import(filepath=path, scale=0.05, rotation_mode=rotation_mode) == {'FINISHED'}
+    arm = bpy.context.active_object
+    old = arm.animation_data.action
+    lo, hi = (int(round(x)) for x in old.frame_range)
+    frames = np.arange(lo, hi + 1)
+    size = np.ptp(rt.blender_joints(arm, old, frames[:1])[0], axis=0).max()
+    tol = 0.01 * size
+    assert bpy.ops.marionette.keyframe_reduce(tolerance=tol) == {'FINISHED'}
+    new = arm.animation_data.action
+    assert new != old
+    assert blender_error(arm, old, new, frames)[0] <= tol
+    assert sum(len(fc.keyframe_points) for fc in new.fcurves) < sum(len(fc.keyframe_points) for fc in old.fcurves)
