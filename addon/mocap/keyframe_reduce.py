@@ -2,12 +2,14 @@
 frames shared by every bone (the pose stays coherent: Salient Poses, Roberts et al. 2019),
 within a world-space joint-position tolerance on every original frame.
 
-The loop: sample the bones' transform channels at every frame of the range, start with the
-first and last frames as knots, fit C1 cubic Hermite curves to every channel by least squares
-with those shared knots (marionette.native.hermite_fit), run the armature's forward kinematics
-on the fitted channels over every frame, and add, in each segment whose worst joint (head or
-tail) error exceeds the tolerance, a knot at its worst frame; until no frame exceeds it. Each
-segment is then written as Blender's Bezier key pair with handles at 1/3 and 2/3 of it in
+The loop: sample the bones' transform channels at every frame of the range (quaternion signs
+and Euler turns made continuous), start with the first and last frames as knots, fit C1 cubic
+Hermite curves to every channel by least squares with those shared knots
+(marionette.native.hermite_fit), run the armature's forward kinematics on the fitted channels
+over every frame, and add, in each segment whose worst joint (head or tail) error exceeds the
+tolerance, a knot at its worst frame within its middle half; until no frame exceeds it. Then a
+pruning pass drops the knots with the most room left where the fit stays within tolerance.
+Each segment is written as Blender's Bezier key pair with handles at 1/3 and 2/3 of it in
 time, which fcurve.evaluate reproduces as the same cubic. The result is a new action; the
 original keeps its keys and gets a fake user.
 """

@@ -2,7 +2,7 @@
 measurement of joint positions (frame_set, then the pose bones' heads and tails)."""
 import bpy
 import numpy as np
-from mathutils import Matrix, Quaternion, Vector
+from mathutils import Matrix, Vector
 
 MODES = ('QUATERNION', 'XYZ', 'ZXY', 'AXIS_ANGLE', 'YXZ')
 
