@@ -11,6 +11,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MARIONETTE_TESTS "Build and register the test suites" ON)
+# `make test-asan`: the library and its GoogleTest suites under AddressSanitizer and
+# UndefinedBehaviorSanitizer, any report fatal (the Python module is not built there).
+option(MARIONETTE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(MARIONETTE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # Blender embeds Debian's /usr/bin/python3.11, not whatever python3 is first on PATH.
 set(MARIONETTE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python that the embedding Blender uses")
 set(BLENDER_EXECUTABLE blender CACHE STRING "Blender used by the Blender test suites")

@@ -4,7 +4,7 @@ BLENDER ?= blender
 JOBS    ?= $(shell nproc)
 BLENDER_RUN = $(BLENDER) -b --factory-startup --python-exit-code 1
 
-.PHONY: all deps configure build install test demo screenshots bench fixtures package package-test bare-root-test clean
+.PHONY: all deps configure build install test test-asan demo screenshots bench fixtures package package-test bare-root-test clean
 
 all: build
 
@@ -22,6 +22,15 @@ install: build
 
 test: install
 	@cd $(BUILD) && ctest --output-on-failure -j1 --timeout 900
+
+# The native library and its GoogleTest suites under ASan + UBSan, in their own build folder.
+ASAN_BUILD ?= build-asan
+test-asan: deps
+	@test -f $(ASAN_BUILD)/CMakeCache.txt || cmake -S . -B $(ASAN_BUILD) -DMARIONETTE_SANITIZE=ON \
+	  -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DBLENDER_EXECUTABLE=$(BLENDER)
+	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target marionette_tests
+	@cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest -R '^native\.' --output-on-failure -j$(JOBS) --timeout 900
 
 demo: install
 	@$(BLENDER_RUN) --addons marionette --python scripts/demo.py -- --output $(BUILD)/demo

@@ -59,7 +59,8 @@ TEST(curves_catmull_rom, end_conditions) {
     const CurveRows<double> nat = segments(p, knots, CatmullRomEnds::natural);
     EXPECT_LT(segment_end(nat, 0, h0, 2, false).cwiseAbs().maxCoeff(), 1e-10);
     EXPECT_LT(segment_end(nat, m - 1, h1, 2, true).cwiseAbs().maxCoeff(), 1e-10);
-    EXPECT_LT((nat.middleRows(4, 4 * (m - 2)) - lin.middleRows(4, 4 * (m - 2))).cwiseAbs().maxCoeff(), 1e-15);
+    if (m > 2)  // (three points have no inner segment; maxCoeff of an empty block is undefined)
+      EXPECT_LT((nat.middleRows(4, 4 * (m - 2)) - lin.middleRows(4, 4 * (m - 2))).cwiseAbs().maxCoeff(), 1e-15);
   }
 }
 
