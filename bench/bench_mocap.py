@@ -102,6 +102,7 @@ def bvh_import_row(ctx):
         return ms, sum(len(c.keyframe_points) for c in action.fcurves)
 
     ours, keys = timed(lambda: bpy.ops.marionette.bvh_import(filepath=path, use_fps='FILE', rotation_mode='NATIVE'))
+    floor = keying_floor_ms(bpy.context.active_object)
     # and with the defaults: quaternions, resampled at the 24 fps scene's frames (the file is 120 fps)
     default, default_keys = timed(lambda: bpy.ops.marionette.bvh_import(filepath=path))
     addon_utils.enable("io_anim_bvh", default_set=True)
@@ -111,7 +112,34 @@ def bvh_import_row(ctx):
     scenes.fresh()
     assert keys == their_keys, "the two imports keyed differently (%d, %d keys)" % (keys, their_keys)
     ctx.record("bvh_import (31 joints)", frames, ours, "import_anim.bvh (patched 'rU')", theirs,
-               keys=keys, speedup=round(theirs / ours, 2), default_ms=round(default, 1), default_keys=default_keys)
+               keys=keys, speedup=round(theirs / ours, 2), default_ms=round(default, 1), default_keys=default_keys,
+               floor_ms=round(floor, 1), max_speedup=round(theirs / floor, 2))
+
+
+def keying_floor_ms(arm):
+    """What Blender itself costs for the keys any importer keying every frame must make: a new
+    action with arm's F-curves (same paths, same key counts) filled in bulk with zeros, updated,
+    assigned and evaluated once. No importer through bpy can be faster than this, so the
+    importer's time over it bounds the speed-up that is reachable here (issue 13 asked 20x)."""
+    import time
+
+    import bpy
+    import numpy as np
+    curves = [(c.data_path, c.array_index, len(c.keyframe_points)) for c in arm.animation_data.action.fcurves]
+    t0 = time.perf_counter()
+    action = bpy.data.actions.new("floor")
+    for path, index, n in curves:
+        c = action.fcurves.new(path, index=index)
+        c.keyframe_points.add(n)
+        co = np.zeros(2 * n, dtype=np.float32)
+        co[0::2] = np.arange(1, n + 1, dtype=np.float32)
+        c.keyframe_points.foreach_set("co", co)
+        c.update()
+    arm.animation_data.action = action
+    bpy.context.view_layer.update()
+    ms = (time.perf_counter() - t0) * 1e3
+    bpy.data.actions.remove(action)
+    return ms
 
 
 def _decimate(action, arm, mode, **settings):
