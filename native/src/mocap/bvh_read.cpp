@@ -53,9 +53,28 @@ bool channel_from_name(std::string_view s, channel& c) {
   return false;
 }
 
+// The bytes left in a seekable stream (files, strings), else -1.
+long long remaining_bytes(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return -1;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  if (end < 0 || !in) {
+    in.clear();
+    in.seekg(here);
+    return -1;
+  }
+  return static_cast<long long>(end - here);
+}
+
 class parser {
  public:
-  parser(std::istream& in, const std::string& name) : lines_(in), name_(name) {}
+  parser(std::istream& in, const std::string& name)
+      : bytes_(remaining_bytes(in)),
+        // 1 MB chunks; a small file gets a buffer of its own size.
+        lines_(in, std::size_t(bytes_ >= 0 && bytes_ < (1 << 20) ? std::max(bytes_ + 1, 4096LL) : 1 << 20)),
+        name_(name) {}
 
   take run() {
     expect_word("HIERARCHY", "HIERARCHY at the start of the file");
@@ -114,6 +133,8 @@ class parser {
       brace = true;
     }
     if (name.empty()) fail("expected a joint name after " + std::string(keyword));
+    if (name.find_first_of("\r{}") != std::string_view::npos)
+      fail("expected a joint name without braces or carriage returns, got " + quoted(name));
     std::string owned(name);
     if (!seen_.insert(owned).second) fail("duplicate joint name " + quoted(name));
     if (!brace) expect_word("{", "'{' after " + std::string(keyword) + " " + owned);
@@ -237,12 +258,14 @@ class parser {
   }
 
   // The frames, one line each, parsed straight into take.motion. The rows are
-  // reserved from Frames (capped, so that a lying header cannot claim memory the
-  // file does not fill) and grown by doubling past the cap.
+  // reserved from Frames, capped by what the rest of the stream can hold (a
+  // number takes at least 2 bytes) or, unseekable, 2^24 numbers, so that a lying
+  // header cannot claim memory the file does not fill; past the cap they grow by
+  // doubling.
   void rows() {
     const long long C = columns_;
     auto& M = take_.motion;
-    const long long cap = C ? std::max<long long>(1, (1LL << 24) / C) : frames_;
+    const long long cap = !C ? frames_ : bytes_ >= 0 ? bytes_ / (2 * C) + 1 : std::max<long long>(1, (1LL << 24) / C);
     long long allocated = std::min(frames_, cap);
     M.resize(allocated, C);
     std::string_view line;
@@ -295,6 +318,7 @@ class parser {
         fail("more frames than the " + std::to_string(frames_) + " that Frames: says");
   }
 
+  long long bytes_ = -1;  // the stream's size when known
   line_reader lines_;
   std::string name_;
   std::string_view rest_;  // what is left of the current line

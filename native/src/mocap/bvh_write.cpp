@@ -11,12 +11,13 @@
 #include "marionette/error.h"
 #include "marionette/math/euler_matrix.h"
 #include "marionette/math/euler_order.h"
+#include "line_reader.h"
 #include "take_pose.h"
 
 namespace marionette {
 namespace {
 
-using namespace mocap_detail;
+using namespace mocap_detail;  // is_space, channel helpers
 
 void append_number(std::string& s, double v) {
   char buf[32];
@@ -90,7 +91,13 @@ std::vector<joint_plan> plan(const take& t, const bvh_write_options& o) {
           "bvh_write: " + std::to_string(o.rotation_orders.size()) + " rotation orders for " + std::to_string(J) +
               " joints (give none, one, or one per joint)");
   std::vector<joint_plan> plans;
-  for (int j = 0; j < J; ++j) plans.push_back(plan_joint(t, j, o));
+  for (int j = 0; j < J; ++j) {
+    // A name is the rest of its line: it must read back as itself.
+    const std::string& n = t.names[j];
+    require(n.find_first_of("{}") == std::string::npos && !is_space(n.front()) && !is_space(n.back()),
+            "bvh_write: joint name '" + n + "' cannot be written in BVH (braces or surrounding whitespace)");
+    plans.push_back(plan_joint(t, j, o));
+  }
   return plans;
 }
 

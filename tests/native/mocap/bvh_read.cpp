@@ -159,11 +159,23 @@ TEST(mocap_bvh_read, bad_files_name_the_line) {
       {replace(good, "ROOT Hips", "ROOT"), "t.bvh:2: expected a joint name after ROOT"},
       {replace(good, "MOTION\n", "MOTION\nFrames: 2\n"), "t.bvh:18: expected 'Frame Time:' after Frames, got 'Frames:'"},
       {"", "t.bvh:0: the file ends early: expected HIERARCHY"},
+      {replace(good, "JOINT Chest", "JOINT Chest {{"), "t.bvh:6: expected a joint name without braces"},
+      {replace(good, "JOINT Chest", "JOINT Ch\rest"), "t.bvh:6: expected a joint name without braces or carriage"},
   };
   for (const bad& b : cases) {
     const std::string e = error_of(b.text);
     EXPECT_EQ(e.substr(0, b.message.size()), b.message) << "got: " << e;
   }
+}
+
+TEST(mocap_bvh_read, names_keep_inner_spaces_and_an_attached_brace_opens_the_block) {
+  const take t = read(replace(replace(two_joints, "ROOT Hips\n{", "ROOT Hips{"), "JOINT Chest", "JOINT Upper  Chest "));
+  EXPECT_EQ(t.names, (std::vector<std::string>{"Hips", "Upper  Chest"}));
+}
+
+TEST(mocap_bvh_read, a_lying_frame_count_fails_without_claiming_its_memory) {
+  const std::string e = error_of(replace(two_joints, "Frames: 2", "Frames: 4000000000000"));
+  EXPECT_EQ(e.substr(0, 37), "t.bvh:20: the file ends after 2 of th");
 }
 
 TEST(mocap_bvh_read, a_missing_file_is_named) {

@@ -122,6 +122,11 @@ TEST(mocap_bvh_write, bad_options_and_takes_throw_before_writing) {
   bad = t;
   bad.names = {"a b\nc"};
   EXPECT_THROW(bvh_write(s, bad, {}), invalid_input);
+  bad = t;
+  bad.names = {"a {b}"};  // would not read back as itself
+  EXPECT_THROW(bvh_write(s, bad, {}), invalid_input);
+  bad.names = {" a"};
+  EXPECT_THROW(bvh_write(s, bad, {}), invalid_input);
   EXPECT_TRUE(s.str().empty());
   const std::string path = "/tmp/marionette_bvh_write_test_never.bvh";
   std::remove(path.c_str());
