@@ -100,6 +100,10 @@ def check(log_text, report):
             problems.append("with a %s deformer active these never drew: %s" % (kind, sorted(want - got)))
     if not {"MARIONETTE_PT_main", "MARIONETTE_PT_ik"} <= set(scenarios.get("ik", [])):
         problems.append("with the rig active the IK Chains panel never drew: %s" % scenarios.get("ik"))
+    mocap = {"MARIONETTE_PT_mocap", "MARIONETTE_PT_mocap_retarget", "MARIONETTE_PT_mocap_reduce"}
+    if not mocap <= set(scenarios.get("ik", [])):
+        problems.append("with the rig active these Mocap panels never drew: %s"
+                        % sorted(mocap - set(scenarios.get("ik", []))))
     return problems
 
 
