@@ -4,6 +4,7 @@
 #include <string>
 
 #include "arrays.h"
+#include "marionette/motion/fcurve_evaluate.h"
 #include "marionette/motion/hermite_evaluate.h"
 #include "marionette/motion/hermite_fit.h"
 
@@ -32,6 +33,13 @@ py::array_t<double> to_array(const Matrix& M) {
   py::array_t<double> a({M.rows(), M.cols()});
   std::copy(M.data(), M.data() + M.size(), a.mutable_data());
   return a;
+}
+
+// An (N, 2) float64 array of (time, value) rows.
+Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> pairs_of(const py::handle& obj, const char* name) {
+  const auto b = bind::batch<double>(obj, {2}, name, false);
+  if (b.single) throw invalid_input(std::string(name) + ": expected shape (N, 2)");
+  return b.rows;
 }
 
 }  // namespace
@@ -71,4 +79,31 @@ is Blender's Bezier key pair with handles (k_i + h/3, v_i + s_i h/3), (k_i+1 - h
       },
       py::arg("knots"), py::arg("values"), py::arg("slopes"), py::arg("times"),
       R"doc(Evaluate hermite_fit's curves at times (S,): returns (S, C) float64; the end values hold outside the knots.)doc");
+  m.def(
+      "fcurve_evaluate",
+      [](const py::object& starts, const py::object& co, const py::object& handle_left,
+         const py::object& handle_right, const py::object& interpolation, const py::object& extrapolation,
+         const py::object& times) {
+        const Eigen::VectorXi st = bind::int32_vector(bind::numeric_array(starts, "starts", 1, true), "starts");
+        const Eigen::VectorXi ip =
+            bind::int32_vector(bind::numeric_array(interpolation, "interpolation", 1, true), "interpolation");
+        const Eigen::VectorXi ex =
+            bind::int32_vector(bind::numeric_array(extrapolation, "extrapolation", 1, true), "extrapolation");
+        const auto K = pairs_of(co, "co"), L = pairs_of(handle_left, "handle_left"),
+                   R = pairs_of(handle_right, "handle_right");
+        const Eigen::VectorXd t = vector_of(times, "times");
+        Matrix Y, D;
+        {
+          py::gil_scoped_release release;
+          marionette::fcurve_evaluate(st, K, L, R, ip, ex, t, Y, D);
+        }
+        return py::make_tuple(to_array(Y), to_array(D));
+      },
+      py::arg("starts"), py::arg("co"), py::arg("handle_left"), py::arg("handle_right"), py::arg("interpolation"),
+      py::arg("extrapolation"), py::arg("times"),
+      R"doc(Evaluate many F-curves' keys at shared times, as Blender's fcurve.evaluate does.
+
+Channel c's keys are rows starts[c]:starts[c+1] of co, handle_left, handle_right ((K, 2) each:
+time, value) and interpolation ((K,) 0 CONSTANT, 1 LINEAR, 2 BEZIER); extrapolation (C,) 0
+CONSTANT, 1 LINEAR. Returns (values, slopes), each (S, C) float64, slopes as dy/dt.)doc");
 }
