@@ -133,3 +133,43 @@ TEST(mocap_bvh_write, bad_options_and_takes_throw_before_writing) {
   EXPECT_THROW(bvh_write(path, t, {{"XQZ"}, false}), invalid_input);
   EXPECT_EQ(std::fopen(path.c_str(), "r"), nullptr);
 }
+
+// Mutated files (bytes flipped, cut, spliced, keywords and odd numbers inserted): the
+// reader either refuses one with invalid_input naming its line, or accepts it, and then
+// the take written in another order reads back to the same world positions.
+TEST(mocap_bvh_write, mutated_files_are_refused_cleanly_or_round_trip) {
+  std::mt19937 gen(11);
+  std::stringstream seed_text;
+  bvh_write(seed_text, dfs_take(gen, 4));
+  const std::string seed = seed_text.str();
+  const char* const inserts[] = {"{", "}", "JOINT y", "End Site", "OFFSET", "CHANNELS 3", "CHANNELS 9", "MOTION",
+                                 "Frames:", "nan", "1e400", "-", "+", "\n", "\r\n", " ", "0", "Zrotation",
+                                 "999999999999"};
+  int accepted = 0;
+  for (int n = 0; n < 3000; ++n) {
+    std::string s = seed;
+    for (int k = 0, m = 1 + int(gen() % 3); k < m && !s.empty(); ++k) {
+      const std::size_t at = gen() % s.size();
+      switch (gen() % 4) {
+        case 0: s[at] = char(gen() % 256); break;
+        case 1: s.erase(at, 1 + gen() % 8); break;
+        case 2: s.insert(at, inserts[gen() % (sizeof inserts / sizeof *inserts)]); break;
+        default: s.insert(at, s.substr(gen() % s.size(), gen() % 20)); break;
+      }
+    }
+    std::istringstream in(s);
+    take t;
+    try {
+      t = bvh_read(in, "m.bvh");
+    } catch (const invalid_input& e) {
+      EXPECT_EQ(std::string(e.what()).substr(0, 6), "m.bvh:") << e.what();
+      continue;
+    }
+    ++accepted;
+    const take r = round_trip(t, {{"YZX"}, false});
+    const auto P = positions(t);
+    const double scale = std::max(1.0, P.cwiseAbs().maxCoeff());
+    EXPECT_LE((positions(r) - P).cwiseAbs().maxCoeff(), 1e-9 * scale) << n;
+  }
+  EXPECT_GT(accepted, 100);  // the mutations leave many files valid (numbers changed, spaces added)
+}
