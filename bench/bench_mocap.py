@@ -8,6 +8,10 @@ also carries np.fromstring(text, sep=' ') of the same section (read from the fil
 and split off the hierarchy inside the timing). Both baselines are checked against
 our motion before timing. The files are generated once into build/bench/ by
 scripts/mocap_generate.py and reused.
+
+take_world_positions: FK of a 20,000-frame x 31-joint take against the generator's
+numpy FK. bvh_write (to ZXY): that take written with every joint re-expressed in ZXY,
+against the generator's Python writer (which writes it as it is).
 """
 import os
 import sys
@@ -224,8 +228,33 @@ def keyframe_reduce_rows(ctx):
                ours_error=round(float(ours["marionette_worst_error"]), 5))
 
 
+def take_world_positions_row(ctx, native):
+    """FK of a 20,000-frame x 31-joint take against the generator's vectorised numpy FK
+    (checked equal first)."""
+    frames = 2000 if ctx.quick else 20000
+    take = native.bvh_read(generated_bvh("take", 31, frames))
+    assert np.abs(native.take_world_positions(take) - mocap_generate.world_positions(take)).max() < 1e-9
+    ours = median_ms(lambda: native.take_world_positions(take), repeat=5)
+    numpy_ms = median_ms(lambda: mocap_generate.world_positions(take), repeat=3)
+    ctx.record("take_world_positions", frames, ours, "numpy FK (scripts/mocap_generate.py)", numpy_ms, joints=31)
+
+
+def bvh_write_row(ctx, native, tmp_dir):
+    """Writing the same take with every joint converted to ZXY, against the generator's
+    Python writer of the take as it is (repr floats, no conversion)."""
+    frames = 2000 if ctx.quick else 20000
+    take = native.bvh_read(generated_bvh("take", 31, frames))
+    path = os.path.join(tmp_dir, "bench_write.bvh")
+    ours = median_ms(lambda: native.bvh_write(path, take, rotation_order="ZXY"), repeat=3)
+    python_ms = median_ms(lambda: mocap_generate.write_bvh(path, take), repeat=1, warmup=0)
+    os.remove(path)
+    ctx.record("bvh_write (to ZXY)", frames, ours, "Python writer, no conversion", python_ms, joints=31)
+
+
 def run(ctx):
     import marionette.native as native
     bvh_read_row(ctx, native)
+    take_world_positions_row(ctx, native)
+    bvh_write_row(ctx, native, BENCH_DIR)
     bvh_import_row(ctx)
     keyframe_reduce_rows(ctx)
