@@ -4,6 +4,7 @@ Formats (times in seconds):
   simple TSV     phoneme<TAB>start<TAB>end per line ('#' comments, an optional header line)
   Rhubarb TSV    start<TAB>mouth shape per line, each shape lasting until the next line
   Rhubarb JSON   {"mouthCues": [{"start": s, "end": e, "value": "A"}, ...]}
+(read natively, mn.lipsync_read: native/include/marionette/blendshape/lipsync_read.h has the rules)
 Phonemes go to shape keys through scene.marionette_lipsync_mapping (editable):
 an entry for the phoneme itself wins; ARPAbet phonemes (stress digits ignored)
 otherwise go through their Rhubarb / Preston Blair mouth shape A-H, X.
@@ -14,7 +15,6 @@ neighbouring visemes sum to one through a transition, and a cue shorter than
 `blend` never fully opens (its neighbours dominate it); cues of the same key
 take the maximum. The envelope is sampled per frame and keyed at its corners.
 """
-import json
 import math
 import re
 
@@ -22,6 +22,7 @@ import bpy
 import numpy as np
 from bpy.props import FloatProperty, IntProperty, StringProperty
 
+from .. import native
 from ..util import value_path
 from .common import keyframe_values
 
@@ -42,56 +43,15 @@ class TimingError(ValueError):
     pass
 
 
-def _number(text, where):
-    try:
-        x = float(text)
-    except ValueError:
-        raise TimingError("%s: %r is not a time in seconds" % (where, text)) from None
-    if not math.isfinite(x) or x < 0:
-        raise TimingError("%s: time %r must be finite and >= 0" % (where, text))
-    return x
-
-
 def read_timing(path):
-    """[(phoneme, start, end)] from a simple TSV, Rhubarb TSV or Rhubarb JSON file."""
-    try:
-        with open(bpy.path.abspath(path), encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as ex:
-        raise TimingError("cannot read timing file %r: %s" % (path, ex)) from None
-    if path.lower().endswith(".json") or text.lstrip().startswith("{"):
-        try:
-            cues = json.loads(text)["mouthCues"]
-            out = [(str(c["value"]), _number(c["start"], "cue %d" % i), _number(c["end"], "cue %d" % i))
-                   for i, c in enumerate(cues)]
-        except (ValueError, KeyError, TypeError) as ex:
-            raise TimingError("%r is not Rhubarb JSON (mouthCues of start, end, value): %s" % (path, ex)) from None
-    else:
-        rows = [(n + 1, re.split(r"\t|\s+", line.strip())) for n, line in enumerate(text.splitlines())
-                if line.strip() and not line.lstrip().startswith("#")]
-        if rows and len(rows[0][1]) == 3 and not _is_number(rows[0][1][1]):
-            rows = rows[1:]  # a header line
-        if rows and all(len(r) == 2 for _, r in rows):  # Rhubarb TSV: start, shape
-            times = [(_number(r[0], "line %d" % n), r[1]) for n, r in rows]
-            out = [(shape, t, times[i + 1][0] if i + 1 < len(times) else t) for i, (t, shape) in enumerate(times)]
-        elif rows and all(len(r) == 3 for _, r in rows):
-            out = [(r[0], _number(r[1], "line %d" % n), _number(r[2], "line %d" % n)) for n, r in rows]
-        else:
-            raise TimingError("%r is neither phoneme/start/end TSV nor Rhubarb TSV (start, shape)" % path)
-    if not out:
-        raise TimingError("timing file %r has no cues" % path)
-    for phoneme, start, end in out:
-        if end < start:
-            raise TimingError("cue %r ends (%g s) before it starts (%g s)" % (phoneme, end, start))
-    return out
+    """[(phoneme, start, end)] from a simple TSV, Rhubarb TSV or Rhubarb JSON file.
 
-
-def _is_number(text):
+    The native reader (native/src/blendshape/lipsync_read.cpp, fuzzed by make fuzz) parses;
+    its errors name the file and line ("t.tsv:2: 'soon' is not a time in seconds")."""
     try:
-        float(text)
-        return True
-    except ValueError:
-        return False
+        return native.lipsync_read(bpy.path.abspath(path))
+    except native.InvalidInput as ex:
+        raise TimingError(str(ex)) from None
 
 
 def parse_mapping(text):

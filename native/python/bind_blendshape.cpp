@@ -1,6 +1,6 @@
 // Bindings for blendshapes: marionette.native.SparseDeltas (float32) /
 // SparseDeltasF64, sparse_deltas, blendshape_mix, blendshape_mix_normals,
-// BlendshapeSolver / BlendshapeFit, pca / PcaBasis.
+// BlendshapeSolver / BlendshapeFit, pca / PcaBasis, lipsync_read.
 #include <memory>
 #include <string>
 #include <utility>
@@ -8,6 +8,7 @@
 #include "arrays.h"
 #include "marionette/blendshape/blendshape_mix.h"
 #include "marionette/blendshape/blendshape_solver.h"
+#include "marionette/blendshape/lipsync_read.h"
 #include "marionette/blendshape/pca.h"
 #include "marionette/blendshape/sparse_deltas.h"
 
@@ -356,4 +357,22 @@ lambda_, mu, l1  >= 0)doc")
       R"doc(PCA of N samples (rows of an (N, D) float32/float64 array, e.g. flattened shapes): centre,
 thin SVD in Eigen (double), sorted eigenvalues, k components (1 <= k <= min(N, D)).
 Returns a PcaBasis. GIL released.)doc");
+
+  m.def(
+      "lipsync_read",
+      [](const py::object& path) {
+        const std::string p = py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
+        std::vector<marionette::lipsync_cue> cues;
+        {
+          py::gil_scoped_release release;
+          cues = marionette::lipsync_read(p);
+        }
+        py::list out;
+        for (const auto& c : cues) out.append(py::make_tuple(py::str(c.phoneme), c.start, c.end));
+        return out;
+      },
+      py::arg("path"),
+      R"doc(Read a lip-sync timing file (simple TSV phoneme/start/end, Rhubarb TSV start/shape or
+Rhubarb JSON mouthCues) into [(phoneme, start, end)] in seconds. Bad files raise ValueError
+naming 'file:line:' and what is wrong.)doc");
 }

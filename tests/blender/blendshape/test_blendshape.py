@@ -276,7 +276,7 @@ def test_errors_leave_mesh_and_keys_untouched(face, tmp_path):
         bpy.ops.marionette.lipsync(filepath=str(bad))
     garbage = tmp_path / "garbage.tsv"
     garbage.write_text("AA\t0\t0.5\nB\tsoon\tlater\n")
-    with pytest.raises(RuntimeError, match="not a time"):
+    with pytest.raises(RuntimeError, match=r"garbage\.tsv:2: 'soon' is not a time"):
         bpy.ops.marionette.lipsync(filepath=str(garbage))
     with pytest.raises(RuntimeError, match="out of range"):
         bpy.ops.marionette.blendshape_pca(k=50, source='KEYS')
