@@ -34,11 +34,14 @@ Sample bezier_segment(const Keys& co, const Keys& right, const Keys& left, Eigen
   const Eigen::Index b = a + 1;
   double x0 = co(a, 0), y0 = co(a, 1), x3 = co(b, 0), y3 = co(b, 1);
   double x1 = right(a, 0), y1 = right(a, 1), x2 = left(b, 0), y2 = left(b, 1);
-  // BKE_fcurve_correct_bezpart: handles whose time extents overlap are scaled down together.
+  // BKE_fcurve_correct_bezpart: a handle reaching past the segment's time span is shortened to it.
   const double len = x3 - x0, len1 = std::abs(x0 - x1), len2 = std::abs(x3 - x2);
-  if (len1 + len2 > len && len1 + len2 > 0) {
-    const double f = len / (len1 + len2);
+  if (len1 > len) {
+    const double f = len / len1;
     x1 = x0 - f * (x0 - x1), y1 = y0 - f * (y0 - y1);
+  }
+  if (len2 > len) {
+    const double f = len / len2;
     x2 = x3 - f * (x3 - x2), y2 = y3 - f * (y3 - y2);
   }
   // x(u) = x: Newton steps kept inside a bisection bracket (x(0) <= x <= x(1)).

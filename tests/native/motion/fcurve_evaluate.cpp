@@ -1,8 +1,8 @@
 // fcurve_evaluate against closed forms: a Bezier segment with handles at 1/3 and
 // 2/3 of it in time is the cubic Hermite of its end values and slopes (values and
 // slopes); linear and constant segments; a time within 1e-4 of a key gives the
-// key; constant and linear extrapolation; handles that overlap in time act as
-// the same handles shortened by one factor; several channels at once; bad input.
+// key; constant and linear extrapolation; a handle longer in time than its
+// segment acts as the same handle shortened to it; several channels; bad input.
 #include "marionette/motion/fcurve_evaluate.h"
 
 #include <gtest/gtest.h>
@@ -111,22 +111,27 @@ TEST(FcurveEvaluate, LinearExtrapolationAlongHandlesOrSegments) {
   EXPECT_NEAR(Y(1, 1), 3 + 3 * 1, 1e-14);
 }
 
-TEST(FcurveEvaluate, OverlappingHandlesActShortenedByOneFactor) {
+TEST(FcurveEvaluate, HandlesLongerThanTheSegmentActShortenedToIt) {
   Curves over, fixed;
-  // handle time lengths 3 and 5 on a segment of 4: Blender scales both by 4 / 8
+  // right handle 3 long (kept), left handle of the next key 6 long on a segment of 4: scaled by 4 / 6
   over.key(0, 0, -1, 0, 3, 2, 2);
-  over.key(4, 1, -1, -1, 5, 1, 2);
+  over.key(4, 1, -2, -2, 5, 1, 2);
   over.end_channel(0);
-  fixed.key(0, 0, -1, 0, 1.5, 1, 2);
-  fixed.key(4, 1, 1.5, 0, 5, 1, 2);
+  fixed.key(0, 0, -1, 0, 3, 2, 2);
+  fixed.key(4, 1, 0, -1, 5, 1, 2);
   fixed.end_channel(0);
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(17, 0.1, 3.9);
   Matrix Y1, D1, Y2, D2;
   over.eval(t, Y1, D1);
   fixed.eval(t, Y2, D2);
   EXPECT_LT((Y1 - Y2).cwiseAbs().maxCoeff(), 1e-12);
-  // and the curve stays a function of time: x(u) solved on a monotone cubic
-  for (Eigen::Index s = 1; s < t.size(); ++s) EXPECT_GE(Y1(s, 0), Y1(s - 1, 0) - 1e-12);
+  EXPECT_LT((D1 - D2).cwiseAbs().maxCoeff(), 1e-9);
+  // x(u) = t solved on the (monotone) corrected cubic: de Casteljau at u = 0.5 is on the curve
+  const double x = (0 + 3 * 3 + 3 * 0 + 4) / 8.0, y = (0 + 3 * 2 + 3 * -1 + 1) / 8.0;
+  Eigen::VectorXd tx(1);
+  tx << x;
+  over.eval(tx, Y1, D1);
+  EXPECT_NEAR(Y1(0, 0), y, 1e-12);
 }
 
 TEST(FcurveEvaluate, ChannelsAreIndependent) {

@@ -1,8 +1,8 @@
 #pragma once
 // Evaluate many Blender F-curves (Bezier keys) at shared times, as Blender's
 // fcurve.evaluate does (fcurve.cc, 3.4): a time within 1e-4 of a key gives the
-// key's value; on a BEZIER segment the handles are first shortened so their time
-// extents do not overlap (BKE_fcurve_correct_bezpart), then x(u) = t is solved for
+// key's value; on a BEZIER segment a handle longer in time than the segment is first
+// shortened to it (BKE_fcurve_correct_bezpart), then x(u) = t is solved for
 // the Bezier parameter u and y(u) returned; LINEAR and CONSTANT segments as named.
 // Outside the keys: CONSTANT extrapolation holds the end value; LINEAR continues
 // along the end key's handle (BEZIER end key) or its segment (LINEAR end key).

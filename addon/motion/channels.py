@@ -1,0 +1,253 @@
+"""An action's channels in bulk: every F-curve's keys (time, value, handles, interpolation) as
+numpy arrays, read with foreach_get and written to a NEW action with foreach_set. An action is
+F-curves on data paths, so this serves objects, pose bones, shape-key values and custom
+properties alike. Sampled F-curves (convert_to_samples) read as LINEAR keys on their frames,
+which is how Blender evaluates them."""
+import bpy
+import numpy as np
+
+from .. import native
+
+
+class Refused(Exception):
+    """Bad input: the message is reported and nothing has changed."""
+
+
+def _enum(prop, item):
+    return bpy.types.Keyframe.bl_rna.properties[prop].enum_items[item].value
+
+
+CONSTANT, LINEAR, BEZIER = (_enum("interpolation", k) for k in ('CONSTANT', 'LINEAR', 'BEZIER'))
+# Blender 3.4's foreach_get/foreach_set skip handle_left_type/handle_right_type: those go key by key.
+_FLOAT2 = ("co", "handle_left", "handle_right")
+_INT = ("interpolation", "easing", "type")
+_FLOAT = ("back", "amplitude", "period")
+
+
+class Channels:
+    """C channels, keys concatenated: channel c owns rows starts[c]:starts[c+1] of
+    co, handle_left, handle_right ((K, 2) float64) and of the per-key fields in `key`
+    (interpolation, easing, type int32; back, amplitude, period float64).
+    paths[c] = (data_path, array_index), groups[c] its group name ('' for none),
+    extrapolation (C,) int32 0 CONSTANT / 1 LINEAR, curves[c] the source F-curve or None."""
+
+    def __init__(self, paths, groups, starts, co, handle_left, handle_right, key, extrapolation, curves=None):
+        self.paths, self.groups = list(paths), list(groups)
+        self.starts = np.asarray(starts, dtype=np.int64)
+        self.co, self.handle_left, self.handle_right = co, handle_left, handle_right
+        self.key, self.extrapolation = key, np.asarray(extrapolation, dtype=np.int32)
+        self.curves = curves if curves is not None else [None] * len(self.paths)
+
+    def __len__(self):
+        return len(self.paths)
+
+    def index(self):
+        return {p: c for c, p in enumerate(self.paths)}
+
+    def keys_of(self, c):
+        """Channel c's keys as (co, handle_left, handle_right, {field: array}) views."""
+        s = slice(self.starts[c], self.starts[c + 1])
+        return self.co[s], self.handle_left[s], self.handle_right[s], {k: v[s] for k, v in self.key.items()}
+
+    def frame_range(self):
+        if not len(self.co):
+            return None
+        return float(self.co[:, 0].min()), float(self.co[:, 0].max())
+
+    def evaluate(self, times, columns=None):
+        """(values, slopes), each (S, C') for the channels `columns` (default all), as Blender
+        evaluates them: natively for CONSTANT, LINEAR and BEZIER keys, by fcurve.evaluate (and a
+        central difference) for channels with easing keys."""
+        cols = list(range(len(self))) if columns is None else list(columns)
+        times = np.asarray(times, dtype=np.float64)
+        Y = np.empty((len(times), len(cols)))
+        D = np.empty_like(Y)
+        fast = [j for j, c in enumerate(cols) if (self.keys_of(c)[3]["interpolation"] <= BEZIER).all()]
+        if fast:
+            sel = [cols[j] for j in fast]
+            rows = np.concatenate([np.arange(self.starts[c], self.starts[c + 1]) for c in sel])
+            starts = np.concatenate([[0], np.cumsum([self.starts[c + 1] - self.starts[c] for c in sel])])
+            y, d = native.fcurve_evaluate(starts, self.co[rows], self.handle_left[rows], self.handle_right[rows],
+                                          self.key["interpolation"][rows], self.extrapolation[sel], times)
+            Y[:, fast], D[:, fast] = y, d
+        for j, c in enumerate(cols):
+            if j in fast:
+                continue
+            fc = self.curves[cols[j]]
+            if fc is None:
+                raise Refused("channel %s[%d] has easing keys and no F-curve to evaluate them" % self.paths[c])
+            Y[:, j] = [fc.evaluate(t) for t in times]
+            D[:, j] = [(fc.evaluate(t + 1e-3) - fc.evaluate(t - 1e-3)) / 2e-3 for t in times]
+        return Y, D
+
+
+def read_action(action):
+    """The Channels of every F-curve of `action`. F-curve modifiers are refused (their effect
+    is not in the keys), as are F-curves with neither keys nor samples."""
+    paths, groups, curves, parts, ext = [], [], [], [], []
+    for fc in action.fcurves:
+        if len(fc.modifiers):
+            raise Refused("action %s: F-curve %s[%d] has modifiers, which motion editing does not support"
+                          % (action.name, fc.data_path, fc.array_index))
+        n = len(fc.keyframe_points)
+        if n:
+            part = {}
+            for name in _FLOAT2:
+                a = np.empty(2 * n, dtype=np.float32)
+                fc.keyframe_points.foreach_get(name, a)
+                part[name] = a.reshape(n, 2).astype(np.float64)
+            for name in _INT:
+                a = np.empty(n, dtype=np.int32)
+                fc.keyframe_points.foreach_get(name, a)
+                part[name] = a
+            for name in _FLOAT:
+                a = np.empty(n, dtype=np.float32)
+                fc.keyframe_points.foreach_get(name, a)
+                part[name] = a.astype(np.float64)
+            extend = 1 if fc.extrapolation == 'LINEAR' else 0
+        else:
+            n = len(fc.sampled_points)
+            if not n:
+                raise Refused("action %s: F-curve %s[%d] has no keys" % (action.name, fc.data_path, fc.array_index))
+            a = np.empty(2 * n, dtype=np.float32)
+            fc.sampled_points.foreach_get("co", a)
+            co = a.reshape(n, 2).astype(np.float64)
+            part = linear_keys(co[:, 0], co[:, 1])
+            extend = 0  # samples hold their end values
+        paths.append((fc.data_path, fc.array_index))
+        groups.append(fc.group.name if fc.group else "")
+        curves.append(fc)
+        parts.append(part)
+        ext.append(extend)
+    return concatenate(paths, groups, parts, ext, curves)
+
+
+def concatenate(paths, groups, parts, extrapolation, curves=None):
+    """Channels from one {field: array} of keys per channel."""
+    counts = [len(p["co"]) for p in parts]
+    starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+    def cat(name, width):
+        if not parts:
+            return np.empty((0, 2) if width == 2 else 0)
+        return np.concatenate([p[name] for p in parts])
+    key = {name: cat(name, 1).astype(np.int32) for name in _INT}
+    key.update({name: cat(name, 1).astype(np.float64) for name in _FLOAT})
+    return Channels(paths, groups, starts, cat("co", 2), cat("handle_left", 2), cat("handle_right", 2),
+                    key, extrapolation, curves)
+
+
+def default_fields(n, interpolation):
+    return {"interpolation": np.full(n, interpolation, np.int32), "easing": np.zeros(n, np.int32),
+            "type": np.zeros(n, np.int32), "back": np.full(n, 1.70158), "amplitude": np.full(n, 0.8),
+            "period": np.full(n, 4.1)}
+
+
+def linear_keys(t, y):
+    """One channel's LINEAR keys through (t, y) (handles on the keys)."""
+    co = np.column_stack([t, y]).astype(np.float64)
+    return {"co": co, "handle_left": co.copy(), "handle_right": co.copy(), **default_fields(len(t), LINEAR)}
+
+
+def hermite_keys(t, y, slopes):
+    """One channel's BEZIER keys through (t, y) with slopes dy/dt: handles a third of the
+    neighbouring segment away, so each segment is the cubic Hermite of its ends (the
+    outer handles mirror the end segments)."""
+    t, y, slopes = (np.asarray(a, dtype=np.float64) for a in (t, y, slopes))
+    h = np.diff(t)
+    if not len(h):
+        h = np.ones(1)
+    before = np.concatenate([[h[0]], h])
+    after = np.concatenate([h, [h[-1]]])
+    co = np.column_stack([t, y])
+    left = np.column_stack([t - before / 3, y - slopes * before / 3])
+    right = np.column_stack([t + after / 3, y + slopes * after / 3])
+    return {"co": co, "handle_left": left, "handle_right": right, **default_fields(len(t), BEZIER)}
+
+
+def _handle_type_fixes(fc, left, right):
+    """After fcurve.update(): keys whose (auto) handles Blender moved off the written ones get
+    FREE handles (which Blender never recomputes: ALIGNED ones move by a float's last bits)
+    and the written handles back. Returns how many keys were changed."""
+    n = len(left)
+    got_l, got_r = np.empty(2 * n, np.float32), np.empty(2 * n, np.float32)
+    fc.keyframe_points.foreach_get("handle_left", got_l)
+    fc.keyframe_points.foreach_get("handle_right", got_r)
+    want_l, want_r = left.astype(np.float32), right.astype(np.float32)
+    moved = (got_l.reshape(n, 2) != want_l).any(axis=1) | (got_r.reshape(n, 2) != want_r).any(axis=1)
+    if not moved.any():
+        return 0
+    points = fc.keyframe_points
+    for i in np.flatnonzero(moved):
+        point = points[int(i)]
+        point.handle_left_type = 'FREE'
+        point.handle_right_type = 'FREE'
+    fc.keyframe_points.foreach_set("handle_left", want_l.ravel())
+    fc.keyframe_points.foreach_set("handle_right", want_r.ravel())
+    fc.update()
+    return int(moved.sum())
+
+
+def write_action(name, channels, like=None, keep_handles=True, progress=None):
+    """A new action `name` holding `channels` (id_root and groups like `like`'s). With
+    keep_handles the written handles stay as given, bit for bit (keys whose auto handles
+    Blender would recompute otherwise get FREE handles); without, Blender's default auto-clamped handles are
+    computed from the keys. Removed again if anything fails."""
+    new = bpy.data.actions.new(name)
+    try:
+        if like is not None and like.id_root:
+            new.id_root = like.id_root
+        for c, ((path, index), group) in enumerate(zip(channels.paths, channels.groups)):
+            co, left, right, fields = channels.keys_of(c)
+            fc = new.fcurves.new(path, index=index, action_group=group)
+            fc.extrapolation = 'LINEAR' if channels.extrapolation[c] == 1 else 'CONSTANT'
+            points = fc.keyframe_points
+            points.add(len(co))
+            points.foreach_set("co", co.astype(np.float32).ravel())
+            for field in _INT:
+                points.foreach_set(field, fields[field].astype(np.int32))
+            for field in _FLOAT:
+                points.foreach_set(field, fields[field].astype(np.float32))
+            if keep_handles:
+                points.foreach_set("handle_left", left.astype(np.float32).ravel())
+                points.foreach_set("handle_right", right.astype(np.float32).ravel())
+            fc.update()
+            if keep_handles:
+                _handle_type_fixes(fc, left, right)
+            if progress is not None:
+                progress.update(c + 1)
+    except Exception:
+        bpy.data.actions.remove(new)
+        raise
+    return new
+
+
+def find_action(name, what):
+    if not name:
+        raise Refused("%s: no action named" % what)
+    action = bpy.data.actions.get(name)
+    if action is None:
+        raise Refused("%s: there is no action %r" % (what, name))
+    return action
+
+
+def users_of(action):
+    """(ID, animation data) of every data-block whose active action is `action`."""
+    out = []
+    for collection in (bpy.data.objects, bpy.data.shape_keys, bpy.data.materials, bpy.data.meshes,
+                       bpy.data.cameras, bpy.data.lights, bpy.data.worlds, bpy.data.scenes, bpy.data.node_groups):
+        for idb in collection:
+            adt = getattr(idb, "animation_data", None)
+            if adt is not None and adt.action == action:
+                out.append((idb, adt))
+    return out
+
+
+def assign(new, old):
+    """Put `new` where `old` is the active action (old keeps a fake user); returns how many."""
+    users = users_of(old)
+    if users:
+        old.use_fake_user = True
+    for _, adt in users:
+        adt.action = new
+    return len(users)

@@ -1,0 +1,54 @@
+"""The Motion panel of the Marionette tab: the motion-editing operators on named actions."""
+import bpy
+from bpy.props import EnumProperty, FloatProperty, PointerProperty, StringProperty
+
+
+class MotionSettings(bpy.types.PropertyGroup):
+    """The panel's fields (scene-wide): which actions the buttons edit."""
+    action_a: StringProperty(name="Action", description="Action to warp, or the first of a blend")
+    action_b: StringProperty(name="Second", description="Second action of a blend")
+    factor: FloatProperty(name="Factor", default=1.0, min=0.0, soft_min=0.05, soft_max=20.0,
+                          description="Time-warp speed factor")
+    alpha: FloatProperty(name="Alpha", default=0.5, min=0.0, max=1.0, description="Blend weight of the second")
+    level: EnumProperty(name="Level", items=(('FRAME', "Frames", "Slerp/lerp every frame"),
+                                             ('CONTROL_POINTS', "Control Points", "Lerp keys and handles"),
+                                             ('KNOTS', "Knots", "Lerp keys paired in order, times too")))
+
+
+class MARIONETTE_PT_motion(bpy.types.Panel):
+    bl_label = "Motion"
+    bl_idname = "MARIONETTE_PT_motion"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Marionette"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        s = context.scene.marionette_motion
+        layout.prop_search(s, "action_a", bpy.data, "actions")
+        row = layout.row(align=True)
+        row.prop(s, "factor")
+        op = row.operator("marionette.action_time_warp", text="Warp")
+        op.action, op.factor = s.action_a, s.factor
+        layout.prop_search(s, "action_b", bpy.data, "actions")
+        layout.prop(s, "level", text="")
+        row = layout.row(align=True)
+        row.prop(s, "alpha")
+        if hasattr(bpy.types, "MARIONETTE_OT_action_blend"):
+            op = row.operator("marionette.action_blend", text="Blend")
+            op.action_a, op.action_b, op.alpha, op.level = s.action_a, s.action_b, s.alpha, s.level
+
+
+classes = (MotionSettings, MARIONETTE_PT_motion)
+_register, _unregister = bpy.utils.register_classes_factory(classes)
+
+
+def register():
+    _register()
+    bpy.types.Scene.marionette_motion = PointerProperty(type=MotionSettings)
+
+
+def unregister():
+    del bpy.types.Scene.marionette_motion
+    _unregister()

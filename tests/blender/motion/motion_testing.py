@@ -1,0 +1,70 @@
+"""Helpers of the motion suite: actions made here with Blender's own keyframe_insert, and
+bit-level snapshots of an action's keys (to show inputs untouched)."""
+import bpy
+import numpy as np
+
+
+def fresh():
+    bpy.ops.wm.read_homefile(use_empty=True)  # factory settings would disable the add-on
+
+
+def empty(name="obj"):
+    ob = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(ob)
+    return ob
+
+
+def keyed_object(rng, frames, name="obj", rotation_mode='XYZ', props=("prop",)):
+    """An empty with location, rotation (rotation_mode) and custom properties keyed by Blender
+    at `frames` with random values; returns (object, action) with the action unassigned."""
+    ob = empty(name)
+    ob.rotation_mode = rotation_mode
+    for p in props:
+        ob[p] = 0.0
+    for f in frames:
+        ob.location = rng.normal(size=3)
+        ob.keyframe_insert("location", frame=f)
+        if rotation_mode == 'QUATERNION':
+            q = rng.normal(size=4)
+            ob.rotation_quaternion = q / np.linalg.norm(q)
+            ob.keyframe_insert("rotation_quaternion", frame=f)
+        else:
+            ob.rotation_euler = rng.uniform(-2, 2, size=3)
+            ob.keyframe_insert("rotation_euler", frame=f)
+        for p in props:
+            ob[p] = float(rng.uniform(0, 5))
+            ob.keyframe_insert('["%s"]' % p, frame=f)
+    action = ob.animation_data.action
+    return ob, action
+
+
+def snapshot(action):
+    """Every key field of every F-curve, as bytes, with the curve settings."""
+    out = []
+    for fc in action.fcurves:
+        n = len(fc.keyframe_points)
+        fields = []
+        for name, width, dtype in (("co", 2, np.float32), ("handle_left", 2, np.float32),
+                                   ("handle_right", 2, np.float32), ("interpolation", 1, np.int32)):
+            a = np.empty(n * width, dtype=dtype)
+            fc.keyframe_points.foreach_get(name, a)
+            fields.append(a.tobytes())
+        types = tuple((k.handle_left_type, k.handle_right_type) for k in fc.keyframe_points)
+        out.append((fc.data_path, fc.array_index, fc.extrapolation, tuple(fields), types))
+    return out
+
+
+def curve(action, path, index=0):
+    fc = action.fcurves.find(path, index=index)
+    assert fc is not None, "%s has no F-curve %s[%d]" % (action.name, path, index)
+    return fc
+
+
+def linear_tau(name, keys):
+    """An action holding one F-curve tau with LINEAR keys (frame, source frame)."""
+    a = bpy.data.actions.new(name)
+    fc = a.fcurves.new('["tau"]')
+    for t, s in keys:
+        k = fc.keyframe_points.insert(t, s)
+        k.interpolation = 'LINEAR'
+    return a
