@@ -149,6 +149,11 @@ def holder(obj, create=True, mod=None):
     key = _socket(mod)
     held = mod.get(key)
     n = len(obj.data.vertices)
+    if held is not None and held.library is None and held.users_collection:
+        # File > Append puts the loose objects it brings into the scene, the holder among
+        # them (a stray vertex cloud); a holder is in no collection.
+        for collection in held.users_collection:
+            collection.objects.unlink(held)
     if held is not None and held.users > 1:
         held = None  # a copied modifier still points at another object's holder
     if not create:
