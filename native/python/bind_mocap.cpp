@@ -1,5 +1,5 @@
-// Bindings for the BVH reader and writer and the take's forward kinematics
-// (marionette/mocap/). A take crosses as the plain dict of take.h:
+// Bindings for the BVH and ASF/AMC readers, the BVH writer and the take's forward
+// kinematics (marionette/mocap/). A take crosses as the plain dict of take.h:
 //   {'names': [str], 'parents': int32 (J,), 'offsets': (J,3), 'end_sites': (J,3),
 //    'channels': [[str]], 'channel_start': int32 (J,), 'axes': (J,4),
 //    'frame_time': float, 'motion': (F,C)}
@@ -16,6 +16,7 @@
 
 #include "arrays.h"
 #include "marionette/error.h"
+#include "marionette/mocap/asf_read.h"
 #include "marionette/mocap/bvh_read.h"
 #include "marionette/mocap/bvh_write.h"
 #include "marionette/mocap/take_local_rotations.h"
@@ -174,6 +175,29 @@ void bind_mocap(py::module_& m) {
       "path"_a,
       "Read a BVH file into a take dict (angles in degrees, the file's axes and units).\n"
       "Bad files raise ValueError naming 'file:line:' and what was expected.");
+
+  m.def(
+      "asf_read",
+      [](const py::object& asf_path, const py::object& amc_path, double frame_time) {
+        const std::string asf = path_of(asf_path), amc = amc_path.is_none() ? std::string() : path_of(amc_path);
+        marionette::require(amc_path.is_none() || !amc.empty(), "asf_read: amc_path is empty");
+        take t;
+        {
+          py::gil_scoped_release release;
+          t = marionette::asf_read(asf, amc, frame_time);
+        }
+        return take_to_dict(std::move(t));
+      },
+      "asf_path"_a, "amc_path"_a = py::none(), "frame_time"_a = 1.0 / 120.0,
+      R"(Read an Acclaim ASF skeleton and, optionally, its AMC motion (CMU's format) into a take dict.
+
+One joint per bone plus 'root'; a bone's joint sits at its parent's tip, a leaf's End Site is
+its own direction * length, axes holds each bone's ASF axis C (w, x, y, z), and a dof
+"rx ry rz" (rx applied first) is stored as Zrotation Yrotation Xrotation, so the take's forward
+kinematics T(t) C R C^-1 is the Acclaim one. Angles in degrees, lengths in file units, Y up.
+AMC has no frame rate: frame_time defaults to 1/120 s (CMU's captures). With amc_path=None the
+take holds the skeleton alone with zero frames (motion of shape (0, C)). Bad files raise
+InvalidInput (a ValueError) naming "file:line".)");
 
   m.def(
       "bvh_write",

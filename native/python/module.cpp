@@ -17,7 +17,6 @@ void bind_skin(py::module_& m);
 void bind_ik(py::module_& m);
 void bind_blendshape(py::module_& m);
 void bind_mocap(py::module_& m);
-void bind_asf(py::module_& m);
 void bind_motion(py::module_& m);
 
 PYBIND11_MODULE(native, m) {
@@ -37,6 +36,5 @@ PYBIND11_MODULE(native, m) {
   bind_ik(m);
   bind_blendshape(m);
   bind_mocap(m);
-  bind_asf(m);
   bind_motion(m);
 }

@@ -1,33 +1,20 @@
 """Helpers of the mocap_export suite: a hand-built rig whose motion comes from keys, bone rolls,
 a Copy Rotation constraint and a driver; its world joint positions as Blender evaluates them;
 Blender's own BVH importer (its 'rU' open patched for Python 3.11) as the oracle."""
-import builtins
 import math
-import os
 import re
-import sys
 
 import bpy
 import numpy as np
 
-SOURCE = os.environ.get("MARIONETTE_SOURCE",
-                        os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")))
-sys.path.insert(0, os.path.join(SOURCE, "scripts"))
-import mocap_generate as mg  # noqa: E402  (numpy forward kinematics by take.h's formula)
+from mocap_testing import TO_BLENDER, blender_import, mg, size  # noqa: F401  (shared by the mocap suites)
+from mocap_testing import clear_scene as _clear_scene
 
-# BVH (x, y, z) -> Blender (x, -z, y): Blender's importer with its default axes.
-TO_BLENDER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 FRAMES = range(1, 25)
 
 
 def clear_scene():
-    for collection in (bpy.data.objects, bpy.data.armatures, bpy.data.actions):
-        for block in list(collection):
-            collection.remove(block)
-    scene = bpy.context.scene
-    scene.render.fps, scene.render.fps_base = 24, 1.0
-    scene.frame_start, scene.frame_end = FRAMES[0], FRAMES[-1]
-    scene.frame_set(1)
+    _clear_scene(FRAMES)
 
 
 def _key(pose_bone, prop, frame, value):
@@ -110,20 +97,6 @@ def world_heads(obj, frames=FRAMES, names=None):
         m = np.array(obj.matrix_world)
         out.append([m[:3, :3] @ np.array(b.head) + m[:3, 3] for b in bones])
     return np.array(out)
-
-
-def size(positions):
-    return float(np.ptp(positions.reshape(-1, 3), axis=0).max())
-
-
-def blender_import(path):
-    """The file through Blender's bundled importer, default axes; returns its armature object."""
-    import addon_utils
-    addon_utils.enable("io_anim_bvh", default_set=True)
-    from io_anim_bvh import import_bvh
-    import_bvh.open = lambda f, mode="r", *a, **k: builtins.open(f, mode.replace("U", ""), *a, **k)
-    assert bpy.ops.import_anim.bvh(filepath=path) == {'FINISHED'}
-    return bpy.context.active_object
 
 
 def numpy_positions(path):

@@ -1,42 +1,14 @@
 """Helpers of the mocap_io suite: the generated takes, Blender's own BVH importer as the
 oracle (its 'rU' open patched for Python 3.11), world joint positions read from Blender."""
-import builtins
-import os
-import sys
 
 import bpy
 import numpy as np
 
-SOURCE = os.environ.get("MARIONETTE_SOURCE",
-                        os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")))
-sys.path.insert(0, os.path.join(SOURCE, "scripts"))
-import mocap_generate as mg  # noqa: E402  (the independent numpy writer and forward kinematics)
-
-# BVH (x, y, z) -> Blender (x, -z, y): Blender's importer with its default axes (forward -Z, up Y).
-TO_BLENDER = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-
-
-def clear_scene():
-    for collection in (bpy.data.objects, bpy.data.armatures, bpy.data.actions):
-        for block in list(collection):
-            collection.remove(block)
-    scene = bpy.context.scene
-    scene.render.fps, scene.render.fps_base = 24, 1.0
-    scene.frame_set(1)
+from mocap_testing import SOURCE, TO_BLENDER, blender_import, clear_scene, mg, size  # noqa: F401  (shared)
 
 
 def counts():
     return len(bpy.data.objects), len(bpy.data.armatures), len(bpy.data.actions)
-
-
-def blender_import(path):
-    """The file through Blender's bundled importer, default axes; returns its armature object."""
-    import addon_utils
-    addon_utils.enable("io_anim_bvh", default_set=True)
-    from io_anim_bvh import import_bvh
-    import_bvh.open = lambda f, mode="r", *a, **k: builtins.open(f, mode.replace("U", ""), *a, **k)
-    assert bpy.ops.import_anim.bvh(filepath=path) == {'FINISHED'}
-    return bpy.context.active_object
 
 
 def marionette_import(path, **options):
@@ -61,11 +33,6 @@ def world_positions(obj, names, frames):
 def oracle_positions(take):
     """The generator's numpy forward kinematics (take.h's formula), in Blender's axes."""
     return mg.world_positions(take) @ TO_BLENDER.T
-
-
-def size(positions):
-    """The skeleton's size: the largest extent of its joints over the take."""
-    return float(np.ptp(positions.reshape(-1, 3), axis=0).max())
 
 
 def assert_same_positions(got, want, relative=1e-5):

@@ -11,7 +11,6 @@ mn.take_local_rotations, mn.take_world_positions) against independent oracles.
   skeleton's size) when they change.
 - Bad files raise ValueError naming file:line.
 """
-import builtins
 import math
 import os
 import sys
@@ -132,16 +131,12 @@ def test_local_rotations_match_mathutils(native, rng):
 def test_world_positions_match_blenders_importer(native, rng, tmp_path):
     """Blender's bundled importer (one root: it assumes one) reads the same file to the same
     world joint positions, with its default axes BVH (x, y, z) -> Blender (x, -z, y)."""
-    import addon_utils
     import bpy
-    addon_utils.enable("io_anim_bvh", default_set=True)
-    from io_anim_bvh import import_bvh
-    import_bvh.open = lambda f, mode="r", *a, **k: builtins.open(f, mode.replace("U", ""), *a, **k)
+    from mocap_testing import blender_import
     take = gen.random_take(rng, joints=15, frames=25, positions="MIXED")
     path = str(tmp_path / "oracle.bvh")
     gen.write_bvh(path, take)
-    bpy.ops.import_anim.bvh(filepath=path, frame_start=1, use_fps_scale=False, rotate_mode="NATIVE")
-    arm = bpy.context.active_object
+    arm = blender_import(path, frame_start=1, use_fps_scale=False, rotate_mode="NATIVE")
     want = native.take_world_positions(native.bvh_read(path))
     scale = size_of(take, want)
     for f in range(25):
