@@ -16,7 +16,7 @@ def empty(name="obj"):
 
 def keyed_object(rng, frames, name="obj", rotation_mode='XYZ', props=("prop",)):
     """An empty with location, rotation (rotation_mode) and custom properties keyed by Blender
-    at `frames` with random values; returns (object, action) with the action unassigned."""
+    at `frames` with random values; returns (object, action), the action assigned to it."""
     ob = empty(name)
     ob.rotation_mode = rotation_mode
     for p in props:

@@ -1,0 +1,141 @@
+"""Frame-level mixing of two actions' channels, per frame t with weight alpha(t):
+rotations as rotations (quaternion channels by slerp; Euler channels through quaternions in the
+owner's rotation order and unwrapped back with matrix_to_euler_compatible), every other channel
+by lerp. An additive layer instead adds the second's change from a reference frame: lerped
+channels m1 + alpha (m2 - m2(ref)), scales m1 (m2 / m2(ref))^alpha, rotations
+q1 (q2(ref)^-1 q2)^alpha (the change in the bone's own frame, scaled by slerp from identity)."""
+import bpy
+import numpy as np
+
+from .. import native
+from .channels import Refused, concatenate, hermite_keys, users_of
+
+_EULER_ORDERS = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def _split(path):
+    """(owner prefix, property) of a data path: 'pose.bones["a"].location' -> ('pose.bones["a"]', 'location')."""
+    head, dot, prop = path.rpartition(".")
+    return (head, prop) if dot else ("", path)
+
+
+def euler_order(actions, prefix):
+    """Rotation order of the Euler channels at `prefix`, from a data-block using one of the
+    actions (an object's or pose bone's rotation_mode); XYZ when nothing uses them."""
+    for action in actions:
+        for idb, _ in users_of(action):
+            try:
+                owner = idb.path_resolve(prefix) if prefix else idb
+            except ValueError:
+                continue
+            mode = getattr(owner, "rotation_mode", "XYZ")
+            return mode if mode in _EULER_ORDERS else "XYZ"
+    return "XYZ"
+
+
+def rotation_groups(paths, actions):
+    """Groups of channel paths forming rotations: [(kind, prefix, [(path, index)...], order)],
+    kind 'QUATERNION' (w, x, y, z) or 'EULER' (x, y, z); only complete groups."""
+    have = set(paths)
+    groups = []
+    for path in sorted({p for p, _ in paths}):
+        prefix, prop = _split(path)
+        if prop == "rotation_quaternion" and all((path, i) in have for i in range(4)):
+            groups.append(("QUATERNION", prefix, [(path, i) for i in range(4)], None))
+        elif prop == "rotation_euler" and all((path, i) in have for i in range(3)):
+            groups.append(("EULER", prefix, [(path, i) for i in range(3)], euler_order(actions, prefix)))
+    return groups
+
+
+def _unit(q, what):
+    n = np.linalg.norm(q, axis=1, keepdims=True)
+    if (n < 1e-8).any():
+        raise Refused("%s: a quaternion of zero length" % what)
+    return q / n
+
+
+def _to_quat(kind, values, order):
+    if kind == "QUATERNION":
+        return values
+    return native.matrix_to_quat(native.euler_to_matrix(np.ascontiguousarray(values), order))
+
+
+def _from_quat(kind, q, order, previous):
+    if kind == "QUATERNION":
+        return q
+    R = native.quat_to_matrix(np.ascontiguousarray(q))
+    return native.matrix_to_euler_compatible(R, previous, order, True)
+
+
+def _power(q, alpha):
+    """q^alpha of unit quaternions (slerp from the identity), per row."""
+    return native.slerp(np.broadcast_to(_IDENTITY, q.shape).copy(), q, alpha)
+
+
+def mix(A, B, frames, alpha, actions, additive=False, reference=None, skip=()):
+    """Channels with one key per frame of `frames` (handles to be Blender's auto-clamped ones): A's and B's channels (Channels)
+    mixed with weights alpha ((F,) in [0, 1]). Channels only one animates keep its values
+    (an additive layer's only-layer channels: its change from the reference alone)."""
+    frames = np.asarray(frames, dtype=np.float64)
+    alpha = np.asarray(alpha, dtype=np.float64)
+    ia, ib = A.index(), B.index()
+    paths = [p for p in A.paths if p not in skip] + [p for p in B.paths if p not in ia and p not in skip]
+    both = [p for p in paths if p in ia and p in ib]
+    YA = A.evaluate(frames, [ia[p] for p in both])[0] if both else np.empty((len(frames), 0))
+    YB = B.evaluate(frames, [ib[p] for p in both])[0] if both else np.empty((len(frames), 0))
+    col = {p: j for j, p in enumerate(both)}
+    out = {}
+    if additive:
+        ref_b = B.evaluate(np.array([reference], dtype=np.float64), [ib[p] for p in both])[0][0] if both else []
+    for kind, prefix, group, order in rotation_groups(both, actions):
+        cols = [col[p] for p in group]
+        qa = _unit(_to_quat(kind, YA[:, cols], order), prefix or "rotation")
+        qb = _unit(_to_quat(kind, YB[:, cols], order), prefix or "rotation")
+        if additive:
+            qr = _unit(_to_quat(kind, np.asarray(ref_b)[cols][None, :], order), prefix or "rotation")
+            delta = native.quat_multiply(np.broadcast_to(native.quat_inverse(qr[0]), qb.shape).copy(), qb)
+            q = native.quat_multiply(qa, _power(delta, alpha))
+        else:
+            q = native.slerp(qa, qb, alpha)
+        if kind == "QUATERNION":  # keep A's hemisphere frame to frame: no sign flips in the curves
+            q = q * np.where((q * qa).sum(axis=1) < 0, -1.0, 1.0)[:, None]
+        values = _from_quat(kind, q, order, YA[0, cols])
+        for j, p in enumerate(group):
+            out[p] = values[:, j]
+    for p in both:
+        if p in out:
+            continue
+        a, b = YA[:, col[p]], YB[:, col[p]]
+        if not additive:
+            out[p] = (1 - alpha) * a + alpha * b
+        elif _split(p[0])[1] == "scale" and abs(ref_b[col[p]]) > 1e-12 and (b / ref_b[col[p]] > 0).all():
+            out[p] = a * (b / ref_b[col[p]]) ** alpha
+        else:
+            out[p] = a + alpha * (b - ref_b[col[p]])
+    only_a = [p for p in paths if p in ia and p not in ib]
+    only_b = [p for p in paths if p in ib and p not in ia]
+    if only_a:
+        for p, y in zip(only_a, A.evaluate(frames, [ia[p] for p in only_a])[0].T):
+            out[p] = y
+    if only_b:
+        yb = B.evaluate(frames, [ib[p] for p in only_b])[0]
+        if additive:
+            yb = alpha[:, None] * (yb - B.evaluate(np.array([reference]), [ib[p] for p in only_b])[0])
+        for p, y in zip(only_b, yb.T):
+            out[p] = y
+    groups = [A.groups[ia[p]] if p in ia else B.groups[ib[p]] for p in paths]
+    # keys on every frame; their handles are Blender's own (auto-clamped, written with keep_handles=False)
+    zero = np.zeros(len(frames))
+    parts = [hermite_keys(frames, out[p], zero) for p in paths]
+    return concatenate(paths, groups, parts, np.zeros(len(paths), np.int32))
+
+
+def frame_span(*channels):
+    """The integer frames covering every given action's keys."""
+    ranges = [c.frame_range() for c in channels if c.frame_range() is not None]
+    if not ranges:
+        raise Refused("the actions have no keys")
+    lo = int(np.floor(min(r[0] for r in ranges) + 1e-6))
+    hi = int(np.ceil(max(r[1] for r in ranges) - 1e-6))
+    return lo, hi
