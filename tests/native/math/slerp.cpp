@@ -97,6 +97,33 @@ TEST(slerp, closed_form_along_one_axis_from_tiny_to_large_angles) {
   }
 }
 
+TEST(slerp, matches_libm_closed_form_over_many_turns) {
+  // Far outside [0, 1] the angle u W runs over many turns: the kernel's own sin/cos
+  // (|u W| up to 2^20) and libm beyond it must both follow the closed form.
+  std::mt19937 gen(9);
+  const std::vector<double> us = {-3e7, -2.5e6, -7e5, -1e5, -333.3, 40.25, 9e4, 6e5, 1.2e6, 4e6, 1e8};
+  for (double theta : {1e-3, 0.5, 2.0, 3.1}) {
+    const Eigen::Quaterniond a = random_quaternion(gen);
+    const Eigen::Vector3d axis = random_unit_vector(gen);
+    const Eigen::Quaterniond b = a * Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis));
+    Eigen::VectorXd u(us.size());
+    for (size_t k = 0; k < us.size(); ++k) u(k) = us[k];
+    const Quaternions Q = run(one(a), one(b), u);
+    for (int k = 0; k < u.size(); ++k) {
+      // The half angle u theta / 2 reduced in long double, then the closed form a exp(u theta/2 axis).
+      const long double half = std::fmod(static_cast<long double>(u(k)) * theta / 2, 2 * M_PIl);
+      const Eigen::Quaterniond step(static_cast<double>(std::cos(half)),
+                                    static_cast<double>(std::sin(half)) * axis.x(),
+                                    static_cast<double>(std::sin(half)) * axis.y(),
+                                    static_cast<double>(std::sin(half)) * axis.z());
+      // b's rounding moves W by ~eps, which u scales: a few ulps of |u|.
+      const double tol = 1e-15 * (8 + std::abs(u(k)));
+      EXPECT_LT((Q.row(k) - quaternion_row(a * step)).norm(), tol) << "theta " << theta << " u " << u(k);
+      EXPECT_NEAR(Q.row(k).norm(), 1.0, tol);
+    }
+  }
+}
+
 TEST(slerp, takes_the_shorter_arc) {
   std::mt19937 gen(5);
   Quaternions A, B;
