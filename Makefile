@@ -4,7 +4,7 @@ BLENDER ?= blender
 JOBS    ?= $(shell nproc)
 BLENDER_RUN = $(BLENDER) -b --factory-startup --python-exit-code 1
 
-.PHONY: all deps configure build install test test-asan demo screenshots bench fixtures package package-test bare-root-test clean
+.PHONY: all deps configure build install test test-asan fuzz demo screenshots bench fixtures package package-test bare-root-test clean
 
 all: build
 
@@ -31,6 +31,13 @@ test-asan: deps
 	@cmake --build $(ASAN_BUILD) -j$(JOBS) --target marionette_tests
 	@cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest -R '^native\.' --output-on-failure -j$(JOBS) --timeout 900
+
+# The readers of outside files (BVH, ASF/AMC, lip-sync timing) under libFuzzer + ASan + UBSan
+# (clang), FUZZ_SECONDS each from generated seeds, in their own folder; fails on any finding.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/fuzz.sh $(FUZZ_BUILD)
 
 demo: install
 	@$(BLENDER_RUN) --addons marionette --python scripts/demo.py -- --output $(BUILD)/demo

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's two commands on a fresh Debian 12 machine: debootstraps a bare bookworm root
 # (minbase + git, make, ca-certificates, nothing else), clones this checkout into it and runs
-# `make test`, `make test-asan` (the native suites under ASan + UBSan) and `make demo` there as
+# `make test`, `make test-asan` (the native suites under ASan + UBSan), `make fuzz` (the file
+# readers under libFuzzer, 60 s each) and `make demo` there as
 # root, then checks the demo picture. Last it runs
 # `make package` there and keeps the zip in DIR.logs, for `make package-test` to install (CI).
 #
@@ -71,6 +72,7 @@ phase "make deps"         in_checkout make deps
 phase "make build"        in_checkout make build
 phase "make test"         make_test
 phase "make test-asan"    in_checkout make test-asan
+phase "make fuzz"         in_checkout make fuzz
 phase "make demo"         in_checkout make demo
 phase "demo picture"      demo_picture
 phase "make package"      package_zip

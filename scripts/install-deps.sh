@@ -11,6 +11,8 @@ packages=(
   blender python3-dev python3-numpy python3-pytest python3-scipy
   libeigen3-dev pybind11-dev libosd-dev libtbb-dev
   libgtest-dev libbenchmark-dev
+  # make fuzz: clang with libFuzzer and the sanitizers' runtimes (libclang_rt.fuzzer)
+  clang libclang-rt-14-dev
   # blender -b renders Workbench and Eevee through EGL with no display: libegl1 is the
   # loader Blender dlopens, libegl-mesa0 its vendor, libgl1-mesa-dri the swrast_dri.so
   # that draws (surfaceless). Blender's own dependencies bring none of the first two;

@@ -20,7 +20,7 @@ namespace marionette::mocap_detail {
 // CR, so CRLF files read the same. Blank lines are skipped.
 class asf_lines {
  public:
-  asf_lines(std::istream& in, const std::string& name) : reader_(in), name_(name) {}
+  asf_lines(std::istream& in, const std::string& name) : reader_(in, chunk_for(in)), name_(name) {}
 
   // The next line with tokens; false at the end of the file (number() is then the last line).
   bool next() {
@@ -93,7 +93,7 @@ class asf_lines {
     }
   }
 
-  mocap_detail::line_reader reader_;  // 1 MB chunks: an AMC is never held whole
+  mocap_detail::line_reader reader_;  // 1 MB chunks at most: an AMC is never held whole
   const std::string& name_;
   std::vector<std::string_view> tokens_;
   int number_ = 0;

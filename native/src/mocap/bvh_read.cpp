@@ -84,8 +84,8 @@ class parser {
   }
 
  private:
-  [[noreturn]] void fail(long line, const std::string& what) const {
-    throw invalid_input(name_ + ":" + std::to_string(line) + ": " + what);
+  [[noreturn]] void fail(long line, const std::string& what) const {  // an empty file's errors are on line 1
+    throw invalid_input(name_ + ":" + std::to_string(std::max(line, 1L)) + ": " + what);
   }
   [[noreturn]] void fail(const std::string& what) const { fail(lines_.number(), what); }
 

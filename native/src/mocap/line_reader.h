@@ -65,6 +65,18 @@ class line_reader {
   long number_ = 0;
 };
 
+// The chunk for reading `in`: `chunk`, or for a seekable stream (a file, a string) with
+// less left, a buffer just over its size (so small files do not zero a whole chunk).
+inline std::size_t chunk_for(std::istream& in, std::size_t chunk = std::size_t(1) << 20) {
+  const auto here = in.tellg();
+  if (here < 0) return chunk;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  if (end < here) return chunk;
+  return std::min(chunk, std::max(std::size_t(end - here) + 1, std::size_t(4096)));
+}
+
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 // Split off the next whitespace-separated token of `s` (empty when none is left).

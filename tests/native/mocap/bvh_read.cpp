@@ -158,7 +158,7 @@ TEST(mocap_bvh_read, bad_files_name_the_line) {
       {replace(good, "HIERARCHY", "HIERARCHIE"), "t.bvh:1: expected HIERARCHY at the start of the file, got 'HIERARCHIE'"},
       {replace(good, "ROOT Hips", "ROOT"), "t.bvh:2: expected a joint name after ROOT"},
       {replace(good, "MOTION\n", "MOTION\nFrames: 2\n"), "t.bvh:18: expected 'Frame Time:' after Frames, got 'Frames:'"},
-      {"", "t.bvh:0: the file ends early: expected HIERARCHY"},
+      {"", "t.bvh:1: the file ends early: expected HIERARCHY"},  // line 1 of an empty file, not 0
       {replace(good, "JOINT Chest", "JOINT Chest {{"), "t.bvh:6: expected a joint name without braces"},
       {replace(good, "JOINT Chest", "JOINT Ch\rest"), "t.bvh:6: expected a joint name without braces or carriage"},
   };

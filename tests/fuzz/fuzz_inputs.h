@@ -1,0 +1,79 @@
+#pragma once
+// One fuzz input through one reader, shared by the libFuzzer targets (fuzz_*.cpp) and the
+// GoogleTest that replays tests/fuzz/regressions/ (tests/native/fuzz_regressions.cpp).
+//
+// Each function feeds the bytes to the reader from memory and returns "" when the input
+// was read (and the result is consistent) or rejected with marionette::invalid_input
+// whose message names a line ("fuzz.bvh:12: ..."); otherwise what is wrong. Any other
+// exception escapes: to libFuzzer that is a crash, to GoogleTest a failure.
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "marionette/blendshape/lipsync_read.h"
+#include "marionette/error.h"
+#include "marionette/mocap/asf_read.h"
+#include "marionette/mocap/bvh_read.h"
+
+namespace marionette::fuzz {
+
+// ASF and AMC in one input: the bytes before the first separator are the ASF, those after
+// it the AMC; no separator, the ASF alone (no motion).
+constexpr char asf_amc_separator = '\0';
+
+// Does `what` start "name:N:" for one of the names, N a positive line number?
+inline bool names_a_line(std::string_view what, std::initializer_list<std::string_view> names) {
+  for (const std::string_view name : names) {
+    if (what.substr(0, name.size()) != name || what.size() <= name.size() || what[name.size()] != ':') continue;
+    std::size_t i = name.size() + 1, digits = 0;
+    while (i < what.size() && what[i] >= '0' && what[i] <= '9') ++i, ++digits;
+    if (digits > 0 && what[name.size() + 1] != '0' && i < what.size() && what[i] == ':') return true;
+  }
+  return false;
+}
+
+inline std::string rejected_without_line(const invalid_input& e) {
+  return std::string("invalid_input without a line: ") + e.what();
+}
+
+inline std::string bvh_one(std::string_view data) {
+  std::istringstream in{std::string(data)};
+  try {
+    check_take(bvh_read(in, "fuzz.bvh"));  // a take that reads is a valid one
+  } catch (const invalid_input& e) {
+    if (!names_a_line(e.what(), {"fuzz.bvh"})) return rejected_without_line(e);
+  }
+  return {};
+}
+
+inline std::string asf_one(std::string_view data) {
+  const std::size_t cut = data.find(asf_amc_separator);
+  std::istringstream asf{std::string(data.substr(0, cut))};
+  std::istringstream amc{cut == std::string_view::npos ? std::string() : std::string(data.substr(cut + 1))};
+  try {
+    const bool motion = cut != std::string_view::npos;
+    const take t = asf_read(asf, motion ? &amc : nullptr, "fuzz.asf", "fuzz.amc");
+    if (motion) check_take(t);  // the skeleton alone has zero frames, which check_take refuses
+  } catch (const invalid_input& e) {
+    if (!names_a_line(e.what(), {"fuzz.asf", "fuzz.amc"})) return rejected_without_line(e);
+  }
+  return {};
+}
+
+// Inputs of odd length are named .json (read as JSON whatever they hold), even ones .tsv
+// (JSON only when they start with '{'), so both ways of telling the format are fuzzed.
+inline std::string lipsync_one(std::string_view data) {
+  const std::string name = data.size() % 2 ? "fuzz.json" : "fuzz.tsv";
+  std::istringstream in{std::string(data)};
+  try {
+    for (const lipsync_cue& c : lipsync_read(in, name))
+      if (!std::isfinite(c.start) || !std::isfinite(c.end) || c.start < 0 || c.end < c.start)
+        return "a cue read with start " + std::to_string(c.start) + ", end " + std::to_string(c.end);
+  } catch (const invalid_input& e) {
+    if (!names_a_line(e.what(), {name})) return rejected_without_line(e);
+  }
+  return {};
+}
+
+}  // namespace marionette::fuzz
