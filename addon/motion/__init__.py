@@ -2,7 +2,7 @@
 import importlib
 
 # Submodules in registration order, each with register()/unregister().
-_submodule_names = ("ui", "time_warp", "blend")
+_submodule_names = ("ui", "time_warp", "blend", "layer")
 _registered = []
 
 

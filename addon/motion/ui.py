@@ -1,6 +1,6 @@
 """The Motion panel of the Marionette tab: the motion-editing operators on named actions."""
 import bpy
-from bpy.props import EnumProperty, FloatProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, PointerProperty, StringProperty
 
 
 class MotionSettings(bpy.types.PropertyGroup):
@@ -13,6 +13,7 @@ class MotionSettings(bpy.types.PropertyGroup):
     level: EnumProperty(name="Level", items=(('FRAME', "Frames", "Slerp/lerp every frame"),
                                              ('CONTROL_POINTS', "Control Points", "Lerp keys and handles"),
                                              ('KNOTS', "Knots", "Lerp keys paired in order, times too")))
+    additive: BoolProperty(name="Additive", default=False, description="Layer: add the second's change")
 
 
 class MARIONETTE_PT_motion(bpy.types.Panel):
@@ -35,9 +36,12 @@ class MARIONETTE_PT_motion(bpy.types.Panel):
         layout.prop(s, "level", text="")
         row = layout.row(align=True)
         row.prop(s, "alpha")
-        if hasattr(bpy.types, "MARIONETTE_OT_action_blend"):
-            op = row.operator("marionette.action_blend", text="Blend")
-            op.action_a, op.action_b, op.alpha, op.level = s.action_a, s.action_b, s.alpha, s.level
+        op = row.operator("marionette.action_blend", text="Blend")
+        op.action_a, op.action_b, op.alpha, op.level = s.action_a, s.action_b, s.alpha, s.level
+        row = layout.row(align=True)
+        row.prop(s, "additive")
+        op = row.operator("marionette.action_layer", text="Layer")
+        op.base, op.layer, op.alpha, op.additive = s.action_a, s.action_b, s.alpha, s.additive
 
 
 classes = (MotionSettings, MARIONETTE_PT_motion)
