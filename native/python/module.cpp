@@ -2,6 +2,9 @@
 // each capability binds itself in its own bind_*.cpp file.
 #include <pybind11/pybind11.h>
 
+#include <exception>
+#include <string>
+
 #include "marionette/error.h"
 #include "marionette/version.h"
 
@@ -24,7 +27,20 @@ PYBIND11_MODULE(native, m) {
   m.attr("__version__") = marionette::version();
   // Lets the add-on confirm, at enable time, that this build matches Blender's Python.
   m.attr("__python_version__") = py::make_tuple(PY_MAJOR_VERSION, PY_MINOR_VERSION);
-  py::register_exception<marionette::invalid_input>(m, "InvalidInput", PyExc_ValueError);
+  static PyObject* invalid_input = nullptr;
+  invalid_input = py::register_exception<marionette::invalid_input>(m, "InvalidInput", PyExc_ValueError).ptr();
+  // Readers' messages quote the file's bytes, which need not be UTF-8: decode them with
+  // backslash escapes (pybind11's own translator would raise the error with no message).
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const marionette::invalid_input& e) {
+      const std::string what = e.what();
+      PyObject* message = PyUnicode_DecodeUTF8(what.data(), Py_ssize_t(what.size()), "backslashreplace");
+      PyErr_SetObject(invalid_input, message);
+      Py_XDECREF(message);
+    }
+  });
 
   bind_rotations(m);
   bind_curves(m);

@@ -33,6 +33,25 @@ inline bool names_a_line(std::string_view what, std::initializer_list<std::strin
   return false;
 }
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+inline bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned c = static_cast<unsigned char>(s[i]);
+    std::size_t len = c < 0x80 ? 1 : c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+    if (len == 0 || s.size() - i < len) return false;
+    char32_t u = len == 1 ? c : c & (0x7F >> len);
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned b = static_cast<unsigned char>(s[i + k]);
+      if ((b & 0xC0) != 0x80) return false;
+      u = (u << 6) | (b & 0x3F);
+    }
+    if ((len == 3 && (u < 0x800 || (u >= 0xD800 && u <= 0xDFFF))) || (len == 4 && (u < 0x10000 || u > 0x10FFFF)))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
 inline std::string rejected_without_line(const invalid_input& e) {
   return std::string("invalid_input without a line: ") + e.what();
 }
@@ -72,6 +91,8 @@ inline std::string lipsync_one(std::string_view data) {
         return "a cue read with start " + std::to_string(c.start) + ", end " + std::to_string(c.end);
   } catch (const invalid_input& e) {
     if (!names_a_line(e.what(), {name})) return rejected_without_line(e);
+    // The text was checked UTF-8 first, so the message must be too (it quotes the text).
+    if (!valid_utf8(e.what())) return std::string("a message that is not UTF-8: ") + e.what();
   }
   return {};
 }

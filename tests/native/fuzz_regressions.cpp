@@ -49,6 +49,9 @@ TEST(FuzzRegressions, NamesALine) {
   EXPECT_FALSE(fuzz::names_a_line("fuzz.bvh: no line", {"fuzz.bvh"}));
   EXPECT_FALSE(fuzz::names_a_line("take: motion has no frames", {"fuzz.bvh"}));
   EXPECT_FALSE(fuzz::names_a_line("fuzz.bvh:12 no colon", {"fuzz.bvh"}));
+  EXPECT_TRUE(fuzz::valid_utf8("a \xc2\xa0 \xe2\x80\xa8 \xf0\x9f\x98\x80"));
+  for (const char* bad : {"\xc2", "\xc0\x80", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xff", "'\xc2'"})
+    EXPECT_FALSE(fuzz::valid_utf8(bad)) << bad;
 }
 
 TEST(FuzzRegressions, Bvh) { replay("bvh", fuzz::bvh_one); }

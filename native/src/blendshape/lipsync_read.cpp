@@ -282,9 +282,11 @@ class reader {
       ++pos_;
   }
 
-  std::string got() const {
+  std::string got() const {  // the whole character (a cut one would make the message not UTF-8)
     if (pos_ >= text_.size()) return "the end of the file";
-    return quote(std::string_view(text_).substr(pos_, 1));
+    std::size_t len;
+    code_point(text_, pos_, len);
+    return quote(std::string_view(text_).substr(pos_, len));
   }
 
   void expect(char c, const char* what) {
@@ -456,7 +458,11 @@ class reader {
           put_utf8(out, u);
           break;
         }
-        default: json_fail(pos_ - 1, "invalid escape \\" + std::string(1, e));
+        default: {
+          std::size_t len;
+          code_point(text_, pos_ - 1, len);
+          json_fail(pos_ - 1, "invalid escape \\" + text_.substr(pos_ - 1, len));
+        }
       }
     }
   }
