@@ -151,6 +151,8 @@ def _pose_matrix(arm_eval, pose_bone, posed):
 
 def _rotation(A):
     """The rotation nearest to A (float32 matrices are rigid only to ~1e-7)."""
+    if not np.isfinite(A).all():  # (the SVD would raise LinAlgError, not a ValueError)
+        raise ChainError("a bone of the chain or the armature has a NaN or infinite transform")
     U, _, Vt = np.linalg.svd(A)
     return U @ np.diag([1.0, 1.0, np.linalg.det(U @ Vt)]) @ Vt
 

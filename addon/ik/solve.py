@@ -166,12 +166,15 @@ def update_chain(obj, index, force=False, pose_unchanged=False, posed=None, goal
     else:
         root, signature = goals(obj, chain, state, posed)
         _predicted[key] = signature
+    if not np.isfinite(np.asarray(signature[1], dtype=np.float64)).all():
+        return _fail(key, chain, "%s: the chain's root has a NaN or infinite transform (the armature's, "
+                     "or a bone's above it)" % chain.name)
     if state.signature == signature and not force:
         _keep(obj, state, pose_unchanged, posed)
         return state
     try:
         _solve(state, chain, root, signature)
-    except ValueError as ex:  # native.InvalidInput: NaN targets and the like
+    except (ValueError, rig.ChainError) as ex:  # native.InvalidInput: NaN targets and the like
         return _fail(key, chain, "IK solve failed: %s" % ex)
     # Unless the armature was updated, its pose is what the last write (or check) left.
     known = state.stored if pose_unchanged and state.stored is not None else None

@@ -140,6 +140,15 @@ def _socket(mod):
     return mod.node_group.inputs[1].identifier
 
 
+def _out_of_collections(held):
+    """File > Append puts the loose objects it brings into the scene, the holder among
+    them (a stray vertex cloud, and a second user that would make holder() replace it);
+    a holder is in no collection. (users > 1 first: users_collection walks them all.)"""
+    if held is not None and held.users > 1 and held.library is None:
+        for collection in held.users_collection:
+            collection.objects.unlink(held)
+
+
 def holder(obj, create=True, mod=None):
     """The vertex-only mesh object holding obj's result, made to fit obj
     (mod: obj's Marionette modifier, when the caller has it)."""
@@ -149,11 +158,7 @@ def holder(obj, create=True, mod=None):
     key = _socket(mod)
     held = mod.get(key)
     n = len(obj.data.vertices)
-    if held is not None and held.library is None and held.users_collection:
-        # File > Append puts the loose objects it brings into the scene, the holder among
-        # them (a stray vertex cloud); a holder is in no collection.
-        for collection in held.users_collection:
-            collection.objects.unlink(held)
+    _out_of_collections(held)
     if held is not None and held.users > 1:
         held = None  # a copied modifier still points at another object's holder
     if not create:
@@ -205,6 +210,8 @@ def _write_linked(mesh, result):
 def mute(obj):
     """Show the input unchanged: the rest mesh bit for bit."""
     mod = modifier(obj, create=False)
+    if mod is not None and mod.node_group is not None and len(mod.node_group.inputs) == 2:
+        _out_of_collections(mod.get(_socket(mod)))  # (a baked object's appended holder)
     if mod is not None and (mod.show_viewport or mod.show_render):
         mod.show_viewport = mod.show_render = False
 

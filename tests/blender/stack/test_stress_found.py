@@ -2,15 +2,22 @@
 shrunk sequence that found it."""
 import bpy
 import numpy as np
+import pytest
 
-from conftest import evaluated_positions
+from conftest import evaluated_positions, make_active
 from stack_testing import bent_ffd
 
 
-def test_file_append_leaves_no_holder_in_the_scene(open_fixture, tmp_path):
+@pytest.mark.parametrize("baked", [False, True])
+def test_file_append_leaves_no_holder_in_the_scene(open_fixture, tmp_path, baked):
     """stress: append_to_new_file, then link_mesh found "Marionette output Body" in the
-    scene: File > Append puts the loose objects it brings into the scene, the holder too."""
+    scene: File > Append puts the loose objects it brings into the scene, the holder too
+    (and --seed 48 --steps 7,17,18: the same for a baked object, which never writes it)."""
     obj, lat = bent_ffd(open_fixture)
+    if baked:
+        frame = bpy.context.scene.frame_current
+        assert bpy.ops.marionette.deformer_bake(frame_start=frame, frame_end=frame,
+                                                filepath=str(tmp_path / "bake.pc2")) == {'FINISHED'}
     shown, name = evaluated_positions(obj), obj.name
     path = str(tmp_path / "library.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
@@ -21,4 +28,44 @@ def test_file_append_leaves_no_holder_in_the_scene(open_fixture, tmp_path):
     from marionette.stack import output
     assert [o.name for o in bpy.context.scene.objects if o.name.startswith(output.HOLDER_PREFIX)] == []
     assert np.array_equal(got, shown)
-    assert appended.modifiers[output.MODIFIER].show_viewport  # the appended stack still shows
+    assert appended.modifiers[output.MODIFIER].show_viewport != baked  # the appended stack still shows
+
+
+def _rig_with_chain():
+    arm = bpy.data.objects.new("rig", bpy.data.armatures.new("rig"))
+    bpy.context.scene.collection.objects.link(arm)
+    make_active(arm)
+    bpy.ops.object.mode_set(mode='EDIT')
+    root = arm.data.edit_bones.new("root")
+    root.head, root.tail = (0, 0, -1), (0, 0, 0)
+    tip = arm.data.edit_bones.new("tip")
+    tip.head, tip.tail, tip.parent, tip.use_connect = (0, 0, 0), (0, 0, 1), root, True
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert bpy.ops.marionette.ik_add(bone="tip", chain_length=1) == {'FINISHED'}
+    chain = arm.marionette_ik.chains[0]
+    chain.target.location = (0.6, 0.0, 0.8)  # (within reach of the tip, from its head)
+    bpy.context.view_layer.update()
+    assert chain.problem == "" and chain.error < 1e-3
+    return arm, chain
+
+
+@pytest.mark.parametrize("where", ["armature", "bone"])
+def test_a_nan_rig_transform_is_reported_on_the_chain(open_fixture, where):
+    """stress (--seed 3 --steps 21,28): bad_control, a NaN pose location on the bone above a
+    chain, made the IK handler raise numpy's LinAlgError from its SVD (printed by Blender,
+    the chain's problem left empty): now the chain says why it is not solved."""
+    value = float("nan")
+    open_fixture("ffd")
+    arm, chain = _rig_with_chain()
+    if where == "armature":
+        arm.location.y = value
+    else:
+        arm.pose.bones["root"].location.x = value
+    bpy.context.view_layer.update()
+    assert "NaN" in chain.problem or "infinite" in chain.problem, (chain.problem, chain.error)
+    if where == "armature":
+        arm.location.y = 0.0
+    else:
+        arm.pose.bones["root"].location.x = 0.0
+    bpy.context.view_layer.update()
+    assert chain.problem == "" and chain.error < 1e-3  # and it solves again
