@@ -43,6 +43,10 @@ def parser():
     render = sub.add_parser("render", help="render frames with live Marionette deformers")
     render.add_argument("--frames", type=frame_range, required=True)
     render.add_argument("--output", required=True, help="folder for the rendered frames")
+    farm = sub.add_parser("farm-bake", help="a farm job's bake task (scripts/marionette_farm.py starts it)")
+    farm.add_argument("--frames", type=frame_range, required=True)
+    farm.add_argument("--output", required=True, help="the baked .blend; caches go to caches/ beside it")
+    farm.add_argument("--info", required=True, help="JSON written last: resolution, camera, caches")
     return ap
 
 
@@ -112,6 +116,53 @@ def render(args):
         bpy.ops.render.render(write_still=True)
         print("marionette-batch: rendered frame %d (%d/%d) -> %s%s"
               % (f, i + 1, count, scene.render.filepath, scene.render.file_extension), flush=True)
+
+
+def farm_bake(args):
+    """Everything Marionette computes, baked so that Blender alone renders the file: IK chains
+    to keys first (stacks may follow the armatures), then every stack to a PC2 cache named by
+    the sha256 of its bytes, so a changed cache can never pass for an old one."""
+    import hashlib
+    import json
+    from .stack import evaluate
+    from .stack.operators import bake as bake_object, CACHE_MODIFIER
+    scene = bpy.context.scene
+    if scene.camera is None:
+        raise BatchError("scene %s has no camera to render with" % scene.name)
+    start, end = args.frames
+    target = os.path.abspath(args.output)
+    cache_dir = os.path.join(os.path.dirname(target), "caches")
+    bpy.context.preferences.filepaths.save_version = 0  # no baked.blend1 beside it
+    bpy.ops.wm.save_as_mainfile(filepath=target, copy=False)  # relative cache paths resolve against it
+    armatures = [o for o in scene.objects
+                 if o.type == 'ARMATURE' and any(c.enabled for c in o.marionette_ik.chains)]
+    for obj in armatures:
+        with bpy.context.temp_override(active_object=obj, object=obj):
+            if bpy.ops.marionette.ik_bake(frame_start=start, frame_end=end, method='LIVE',
+                                          disable_chains=True) != {'FINISHED'}:
+                raise BatchError("IK bake of %s failed" % obj.name)
+    caches = []
+    for obj in [o for o in scene.objects if evaluate.has_stack(o)]:
+        partial = os.path.join(cache_dir, ".%s.partial.pc2" % bpy.path.clean_name(obj.name))
+        bake_object(obj, scene, start, end, partial)
+        with open(partial, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()
+        final = os.path.join(cache_dir, "%s.%s.pc2" % (bpy.path.clean_name(obj.name), digest))
+        os.replace(partial, final)
+        obj.modifiers[CACHE_MODIFIER].filepath = bpy.path.relpath(final)
+        caches.append({"object": obj.name, "file": os.path.relpath(final, os.path.dirname(target)),
+                       "sha256": digest})
+    scene.render.image_settings.file_format = 'PNG'
+    bpy.ops.wm.save_as_mainfile(filepath=target, copy=False)
+    r = scene.render
+    info = {"resolution": [r.resolution_x * r.resolution_percentage // 100,
+                           r.resolution_y * r.resolution_percentage // 100],
+            "camera": scene.camera.name, "caches": caches, "ik": [o.name for o in armatures]}
+    with open(args.info + ".partial", "w") as f:
+        json.dump(info, f, indent=1)
+    os.replace(args.info + ".partial", args.info)
+    print("marionette-batch: farm bake: %d cache(s), %d IK armature(s), saved %s"
+          % (len(caches), len(armatures), target), flush=True)
 
 
 def _target_object(name, path):
@@ -190,4 +241,4 @@ def main(argv=None):
         args = parser().parse_args(argv)
     except SystemExit as ex:  # argparse already printed why
         raise BatchError("bad arguments") from ex
-    {"bake": bake, "render": render}[args.command](args)
+    {"bake": bake, "render": render, "farm-bake": farm_bake}[args.command](args)

@@ -1,0 +1,482 @@
+"""The render-farm job runner behind `marionette-batch FILE submit`, `status DIR` and `cancel DIR`.
+
+Plain Python (standard library only), run outside Blender: the submitting machine never opens
+the .blend in-process, and only Blender processes started here (with auto-run of scripts off)
+read it. A job is a task list with dependencies (one bake, then render chunks after it), each
+task an argument vector and a log per attempt, so another scheduler (Slurm, planned) only maps
+the same tasks onto its own submission. Every process is started from an argument vector, never
+a shell string.
+
+Job folder (created 0750):  job.json  manifest.json  logs/<task>.<attempt>.log  frames/frame_NNNN.png
+                             baked/baked.blend  baked/caches/<object>.<sha256>.pc2  render_task.py
+"""
+import argparse
+import hashlib
+import json
+import os
+import re
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import time
+import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RENDER_SCRIPT = os.path.join(HERE, "marionette_farm_render.py")
+FRAME_NAME = "frame_%04d.png"
+BAKE_EXPR = "import marionette.batch as b; b.main()"
+BAKED = os.path.join("baked", "baked.blend")
+
+
+class FarmError(Exception):
+    pass
+
+
+# ---------------------------------------------------------------- small pieces
+
+def frame_range(text):
+    m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", text)
+    if not m:
+        raise FarmError("--frames must look like 1-250 or 12, not %r" % text)
+    start, end = int(m.group(1)), int(m.group(2) or m.group(1))
+    if end < start:
+        raise FarmError("frame range %s is empty (%d is before %d)" % (text, end, start))
+    return start, end
+
+
+def sha256_file(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def png_size(path):
+    """(width, height) of a complete PNG: signature, IHDR first, every chunk's length and CRC
+    inside the file, IEND last. None when any of that fails."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError:
+        return None
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return None
+    pos, size, last = 8, None, None
+    while pos + 12 <= len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        end = pos + 12 + length
+        if end > len(data):
+            return None
+        body = data[pos + 8:end - 4]
+        if zlib.crc32(kind + body) != struct.unpack(">I", data[end - 4:end])[0]:
+            return None
+        if size is None:
+            if kind != b"IHDR" or length != 13:
+                return None
+            size = struct.unpack(">II", body[:8])
+        last, pos = kind, end
+    return size if last == b"IEND" and pos == len(data) else None
+
+
+def inside(root, path):
+    """path, resolved; refused when it resolves outside root (a symlinked frames/ or a ../)."""
+    real, top = os.path.realpath(path), os.path.realpath(root)
+    if os.path.commonpath([real, top]) != top:
+        raise FarmError("output path %s resolves to %s, outside the job folder %s" % (path, real, top))
+    return real
+
+
+def write_json(path, data):
+    tmp = path + ".%d.tmp" % os.getpid()
+    with open(tmp, "w") as f:
+        json.dump(data, f, indent=1, sort_keys=True)
+    os.replace(tmp, path)
+
+
+def read_json(path, default=None):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except FileNotFoundError:
+        if default is None:
+            raise
+        return default
+
+
+def start_time(pid):
+    """The process's start time in clock ticks (/proc/PID/stat field 22), so a recorded pid
+    that was reused by another process is never signalled."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            return int(f.read().rsplit(")", 1)[1].split()[19])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def blender():
+    return os.environ.get("BLENDER", "blender")
+
+
+def cores():
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+# ---------------------------------------------------------------- the job
+
+class Job:
+    def __init__(self, root):
+        self.root = os.path.realpath(root)
+        self.path = os.path.join(self.root, "job.json")
+        self.data = read_json(self.path)
+
+    def save(self):
+        write_json(self.path, self.data)
+
+    def manifest(self):
+        return read_json(os.path.join(self.root, "manifest.json"), {"frames": {}})
+
+    def save_manifest(self, manifest):
+        write_json(os.path.join(self.root, "manifest.json"), manifest)
+
+    def frame_path(self, frame):
+        return inside(self.root, os.path.join(self.root, "frames", FRAME_NAME % frame))
+
+    def verified(self, manifest):
+        """Frames whose manifest entry still matches a complete image of the scene's size."""
+        size = tuple(self.data["resolution"])
+        out = set()
+        for key, entry in manifest["frames"].items():
+            path = self.frame_path(int(key))
+            if png_size(path) == size and os.path.getsize(path) == entry.get("bytes"):
+                out.add(int(key))
+        return out
+
+    def log_path(self, task_id, attempt):
+        return inside(self.root, os.path.join(self.root, "logs", "%s.%d.log" % (task_id, attempt)))
+
+    def next_attempt(self, task_id):
+        logs = os.listdir(os.path.join(self.root, "logs"))
+        done = [int(m.group(1)) for m in (re.fullmatch(re.escape(task_id) + r"\.(\d+)\.log", n) for n in logs) if m]
+        return max(done, default=0) + 1
+
+    def render_argv(self, frames, task_id, attempt):
+        d = self.data
+        return [blender(), "-b", "--factory-startup", "--disable-autoexec",
+                os.path.join(self.root, BAKED), "-t", str(d["threads"]),
+                "--python-exit-code", "1", "--python", os.path.join(self.root, "render_task.py"), "--",
+                "--frames", ",".join(map(str, frames)), "--output", os.path.join(self.root, "frames"),
+                "--task", task_id, "--attempt", str(attempt)]
+
+    def bake_argv(self):
+        d = self.data
+        return [blender(), "-b", "--factory-startup", "--disable-autoexec", d["file"],
+                "--addons", "marionette", "--python-exit-code", "1", "--python-expr", BAKE_EXPR, "--",
+                "farm-bake", "--frames", "%d-%d" % tuple(d["frames"]),
+                "--output", os.path.join(self.root, BAKED),
+                "--info", os.path.join(self.root, "baked", "scene.json")]
+
+
+def create(args):
+    """Check the request, then make (or reopen, to resume) the job folder."""
+    source = os.path.abspath(args.file)
+    if not os.path.isfile(source):
+        raise FarmError("no such file: %s" % args.file)
+    start, end = frame_range(args.frames)
+    if args.chunk < 1:
+        raise FarmError("--chunk must be at least 1, not %d" % args.chunk)
+    if args.scheduler == "slurm":
+        raise FarmError("--scheduler slurm is not supported yet (planned); use --scheduler local")
+    if args.threads < 1 or (args.workers is not None and args.workers < 1) or args.max_retries < 0:
+        raise FarmError("--threads and --workers must be at least 1, --max-retries at least 0")
+    root = os.path.abspath(args.output)
+    frames = list(range(start, end + 1))
+    chunks = [frames[i:i + args.chunk] for i in range(0, len(frames), args.chunk)]
+    digest = sha256_file(source)
+    request = {"file": source, "file_sha256": digest, "frames": [start, end], "chunk": args.chunk}
+    if os.path.exists(os.path.join(root, "job.json")):
+        job = Job(root)
+        old = {k: job.data.get(k) for k in request}
+        if old != request:
+            changed = ", ".join(k for k in request if old[k] != request[k])
+            raise FarmError("%s holds another job (%s differ): choose a new --output" % (root, changed))
+    elif os.path.isdir(root) and os.listdir(root):
+        raise FarmError("%s is not empty and holds no job.json: choose a new --output" % root)
+    os.makedirs(root, mode=0o750, exist_ok=True)
+    os.chmod(root, os.stat(root).st_mode & 0o750)
+    for sub in ("logs", "frames", "baked"):
+        path = os.path.join(root, sub)
+        os.makedirs(path, mode=0o750, exist_ok=True)
+        inside(root, path)
+    shutil.copyfile(RENDER_SCRIPT, os.path.join(root, "render_task.py"))
+    if not os.path.exists(os.path.join(root, "job.json")):
+        tasks = [{"id": "bake", "kind": "bake", "after": [], "frames": []}]
+        tasks += [{"id": "render-%03d" % (i + 1), "kind": "render", "after": ["bake"], "frames": c}
+                  for i, c in enumerate(chunks)]
+        write_json(os.path.join(root, "job.json"), dict(request, version=1, scheduler=args.scheduler,
+                                                        state="submitted", tasks=tasks, failed={}, running={}))
+    job = Job(root)
+    job.data.update(scheduler=args.scheduler, threads=args.threads, max_retries=args.max_retries,
+                    workers=args.workers or max(1, cores() // args.threads), state="submitted", message="")
+    for task in job.data["tasks"]:  # the argument vectors, for the record and for other schedulers
+        task["argv"] = job.bake_argv() if task["kind"] == "bake" else job.render_argv(task["frames"], task["id"], 1)
+    job.save()
+    return job
+
+
+# ---------------------------------------------------------------- the local scheduler
+
+class Local:
+    """N Blender processes at a time on this machine; the bake first, renders after it succeeds."""
+
+    def __init__(self, job):
+        self.job, self.procs, self.cancelled = job, {}, False
+        signal.signal(signal.SIGTERM, self._cancel)
+        signal.signal(signal.SIGINT, self._cancel)
+
+    def _cancel(self, *_):
+        self.cancelled = True
+
+    def _cancel_requested(self):
+        return self.cancelled or os.path.exists(os.path.join(self.job.root, "cancel"))
+
+    def _start(self, task_id, argv, attempt, frames, retry=0):
+        log_path = self.job.log_path(task_id, attempt)
+        log = open(log_path, "w")
+        log.write("# marionette farm: task %s attempt %d frames %s\n# argv: %s\n"
+                  % (task_id, attempt, frames, json.dumps(argv)))
+        log.flush()
+        proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+        self.procs[task_id] = (proc, log, attempt, frames, log_path, retry)
+        self.job.data["running"][task_id] = {"pid": proc.pid, "start": start_time(proc.pid),
+                                             "attempt": attempt, "frames": frames, "log": log_path}
+        self.job.save()
+
+    def _reap(self, task_id):
+        proc, log, attempt, frames, log_path, retry = self.procs.pop(task_id)
+        log.write("# exit status %d\n" % proc.returncode)
+        log.close()
+        del self.job.data["running"][task_id]
+        return proc.returncode, attempt, frames, log_path, retry
+
+    def _stop_all(self):
+        for proc, *_ in self.procs.values():
+            if proc.poll() is None:
+                proc.terminate()
+        for task_id in list(self.procs):
+            self.procs[task_id][0].wait()
+            self._reap(task_id)
+
+    def bake(self):
+        job = self.job
+        baked = job.data.get("baked")
+        if baked and os.path.isfile(os.path.join(job.root, baked["file"])) \
+                and sha256_file(os.path.join(job.root, baked["file"])) == baked["sha256"]:
+            print("marionette farm: bake up to date (%s)" % baked["sha256"][:12], flush=True)
+            return True
+        job.data.update(state="baking")
+        job.save()
+        info_path = os.path.join(job.root, "baked", "scene.json")
+        if os.path.exists(info_path):
+            os.remove(info_path)
+        attempt = job.next_attempt("bake")
+        self._start("bake", job.bake_argv(), attempt, [])
+        while self.procs["bake"][0].poll() is None:
+            if self._cancel_requested():
+                self._stop_all()
+                return False
+            time.sleep(0.2)
+        code, _, _, log_path, _ = self._reap("bake")
+        if code != 0 or not os.path.isfile(info_path):
+            reason = _last_error(log_path)
+            job.data.update(state="failed", message="bake failed: %s (log: %s)" % (reason, log_path))
+            job.save()
+            return False
+        info = read_json(info_path)
+        path = BAKED
+        job.data.update(resolution=info["resolution"], camera=info["camera"],
+                        baked={"file": path, "sha256": sha256_file(os.path.join(job.root, path)),
+                               "caches": info["caches"], "ik": info["ik"]})
+        job.save()
+        print("marionette farm: baked %d cache(s), %d IK armature(s) -> %s"
+              % (len(info["caches"]), len(info["ik"]), path), flush=True)
+        return True
+
+    def render(self):
+        job = self.job
+        manifest = job.manifest()
+        done = job.verified(manifest)
+        manifest["frames"] = {k: v for k, v in manifest["frames"].items() if int(k) in done}
+        job.save_manifest(manifest)
+        queue = [(t["id"], [f for f in t["frames"] if f not in done], 0)
+                 for t in job.data["tasks"] if t["kind"] == "render"]
+        queue = [q for q in queue if q[1]]
+        skipped = sum(len(t["frames"]) for t in job.data["tasks"]) - sum(len(q[1]) for q in queue)
+        print("marionette farm: %d frame(s) verified already, %d to render in %d task(s), %d worker(s)"
+              % (skipped, sum(len(q[1]) for q in queue), len(queue), job.data["workers"]), flush=True)
+        job.data.update(state="rendering", failed={})
+        job.save()
+        size = tuple(job.data["resolution"])
+        while queue or self.procs:
+            if self._cancel_requested():
+                self._stop_all()
+                return False
+            while queue and len(self.procs) < job.data["workers"]:
+                task_id, frames, retry = queue.pop(0)
+                attempt = job.next_attempt(task_id)
+                self._start(task_id, job.render_argv(frames, task_id, attempt), attempt, frames, retry)
+            for task_id in [t for t, p in self.procs.items() if p[0].poll() is not None]:
+                code, attempt, frames, log_path, retry = self._reap(task_id)
+                bad = []
+                for f in frames:
+                    path = job.frame_path(f)
+                    if code == 0 and png_size(path) == size:
+                        manifest["frames"][str(f)] = {"task": task_id, "attempt": attempt, "log": log_path,
+                                                      "bytes": os.path.getsize(path), "sha256": sha256_file(path)}
+                    else:
+                        bad.append(f)
+                job.save_manifest(manifest)
+                if bad and retry < job.data["max_retries"]:
+                    print("marionette farm: %s attempt %d failed (exit %d), frames %s: retrying"
+                          % (task_id, attempt, code, bad), flush=True)
+                    queue.append((task_id, bad, retry + 1))
+                elif bad:
+                    for f in bad:
+                        job.data["failed"][str(f)] = {"task": task_id, "attempts": retry + 1, "log": log_path,
+                                                      "exit": code}
+                else:
+                    print("marionette farm: %s done, frames %d-%d (attempt %d)"
+                          % (task_id, frames[0], frames[-1], attempt), flush=True)
+                job.save()
+            time.sleep(0.1)
+        return True
+
+
+def _last_error(log_path):
+    """The Python exception a failed Blender printed last (its traceback's final line), else the last line."""
+    lines = [l.strip() for l in open(log_path, errors="replace") if l.strip() and not l.startswith("#")]
+    errors = [l for l in lines if re.match(r"[\w.]*(Error|Exception): ", l)
+              and not l.startswith(("Error: script failed", "Error: Python: Traceback"))]
+    return (errors or lines or ["no output"])[-1]
+
+
+def run(root):
+    job = Job(root)
+    job.data.update(runner={"pid": os.getpid(), "start": start_time(os.getpid())}, running={})
+    job.save()
+    try:
+        os.remove(os.path.join(job.root, "cancel"))
+    except FileNotFoundError:
+        pass
+    local = Local(job)
+    ok = local.bake() and local.render()
+    d = job.data
+    if local._cancel_requested():
+        d.update(state="cancelled", message="cancelled")
+    elif ok and d["failed"]:
+        lines = ["frame %s failed after %d attempt(s) (exit %d), log %s" % (f, e["attempts"], e["exit"], e["log"])
+                 for f, e in sorted(d["failed"].items(), key=lambda kv: int(kv[0]))]
+        d.update(state="failed", message="%d frame(s) failed:\n" % len(lines) + "\n".join(lines))
+    elif ok:
+        d.update(state="complete", message="%d frames verified" % len(job.manifest()["frames"]))
+    d["running"] = {}
+    job.save()
+    stream = sys.stdout if d["state"] == "complete" else sys.stderr
+    print("marionette farm: job %s: %s" % (d["state"], d["message"]), file=stream, flush=True)
+    return 0 if d["state"] == "complete" else 1
+
+
+# ---------------------------------------------------------------- status and cancel
+
+def status(root):
+    job = Job(root)
+    d = job.data
+    total = sum(len(t["frames"]) for t in d["tasks"])
+    done = len(job.verified(job.manifest())) if "resolution" in d else 0
+    running = sum(len(r["frames"]) for r in d.get("running", {}).values()
+                  if r.get("start") is not None and start_time(r["pid"]) == r["start"])
+    failed = len(d.get("failed", {}))
+    width = 40
+    cells = [int(width * n / total) if total else 0 for n in (done, failed, running)]
+    bar = "#" * cells[0] + "!" * cells[1] + ">" * cells[2]
+    print("%s  %s" % (d["file"], d["state"]))
+    print("[%s] %d/%d frames" % (bar.ljust(width, "."), done, total))
+    print("done %d  failed %d  running %d  (frames %d-%d, chunks of %d, %s scheduler)"
+          % (done, failed, running, d["frames"][0], d["frames"][1], d["chunk"], d["scheduler"]))
+    if d.get("message") and d["state"] != "complete":
+        print(d["message"])
+    return 0
+
+
+def cancel(root):
+    job = Job(root)
+    open(os.path.join(job.root, "cancel"), "w").close()
+    targets = [job.data.get("runner", {})] + list(job.data.get("running", {}).values())
+    stopped = 0
+    for entry in targets:
+        pid = entry.get("pid")
+        if pid and entry.get("start") is not None and start_time(pid) == entry["start"]:
+            try:
+                os.kill(pid, signal.SIGTERM)
+                stopped += 1
+            except ProcessLookupError:
+                pass
+    if not stopped and job.data["state"] not in ("complete", "failed", "cancelled"):
+        job.data.update(state="cancelled", message="cancelled (no running process)", running={})
+        job.save()
+    print("marionette farm: cancel sent to %d process(es) of %s" % (stopped, job.root))
+    return 0
+
+
+# ---------------------------------------------------------------- command line
+
+def submit(args):
+    job = create(args)
+    if args.wait:
+        return run(job.root)
+    with open(os.path.join(job.root, "logs", "runner.log"), "a") as log:
+        proc = subprocess.Popen([sys.executable, os.path.abspath(__file__), "run", job.root],
+                                stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+    print("marionette farm: submitted %s (runner pid %d); follow it with: marionette-batch status %s"
+          % (job.root, proc.pid, job.root))
+    return 0
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(prog="marionette-batch")
+    sub = ap.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("submit", help="bake once, then render frame chunks and verify them")
+    s.add_argument("--file", required=True, help="the .blend to render")
+    s.add_argument("--frames", required=True, help="first-last, e.g. 1-250")
+    s.add_argument("--chunk", type=int, default=10, help="frames per render task (default 10)")
+    s.add_argument("--scheduler", choices=("local", "slurm"), default="local")
+    s.add_argument("--output", required=True, help="the job folder")
+    s.add_argument("--workers", type=int, default=None, help="render processes at a time (default cores / threads)")
+    s.add_argument("-t", "--threads", type=int, default=1, help="threads per Blender (default 1)")
+    s.add_argument("--max-retries", type=int, default=2)
+    s.add_argument("--wait", action="store_true", help="stay until the job ends; its outcome is the exit status")
+    for name in ("status", "cancel", "run"):
+        sub.add_parser(name).add_argument("dir")
+    args = ap.parse_args(argv)
+    os.umask(0o027)  # the job folder and everything in it: owner and group only
+    try:
+        if args.command == "submit":
+            return submit(args)
+        if not os.path.isfile(os.path.join(args.dir, "job.json")):
+            raise FarmError("%s is not a job folder (no job.json)" % args.dir)
+        return {"status": status, "cancel": cancel, "run": run}[args.command](args.dir)
+    except FarmError as ex:
+        print("marionette-batch: %s" % ex, file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
