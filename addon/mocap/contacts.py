@@ -1,7 +1,16 @@
 """Foot (and hand) contacts for retargeting: found where the source's end effector is slow
-and low, stored on the target as editable frame ranges (obj.marionette_retarget.contacts),
-then held in place on the target by Marionette's native two-bone limb IK
-(marionette.native.solve_limb), so that planted feet do not skate.
+and low (a foot) or slow and resting on one spot (a hand), stored on the target as editable
+frame ranges (obj.marionette_retarget.contacts), then held in place on the target by
+Marionette's native two-bone limb IK (marionette.native.solve_limb), so that planted feet
+and hands do not skate.
+
+A foot's support is the floor, so its height is measured from its lowest over the take. A
+hand's support (a table, a wall, a railing, a knee) is at no height known beforehand and in
+any direction, so a hand is in contact over the slow frames around its slowest moment that
+stay within the height tolerance of where it is then (the spot it rests on): a resting hand
+counts at any height, and the slow frames of reaching the spot and leaving it are left out,
+so they do not pull the held spot. Speeds and distances are in the limb's own length (hip to
+ankle for feet, shoulder to wrist for hands).
 
 A contact holds its effector (the foot's head, the ankle; the hand's head, the wrist) at the
 mean of its retargeted positions over the range, easing in and out over `blend` frames
@@ -63,17 +72,35 @@ def _ancestor(rig, j, role, name):
     return rig.parent[j]
 
 
-def detect(positions, fps, scale, speed=SPEED, height=HEIGHT, min_frames=MIN_FRAMES):
+def detect(positions, fps, scale, speed=SPEED, height=HEIGHT, min_frames=MIN_FRAMES, support=False):
     """[(first, last)] frame-index ranges (inclusive) where the effector at world positions
-    (F, 3) moves slower than `speed` and stays within `height` of its lowest (Z up), both
-    in units of `scale` (the leg length), for at least min_frames frames."""
+    (F, 3) moves slower than `speed` for at least min_frames frames, `speed` and `height` in
+    units of `scale` (the limb's length). Feet (support=False): the frames must also be
+    within `height` of the effector's lowest (Z up). Hands (support=True): of each slow run,
+    the frames around its slowest that stay within `height` of the spot the hand is then on."""
     if len(positions) < 2:
         return []
     v = np.linalg.norm(np.gradient(positions, axis=0), axis=-1) * fps / scale
-    h = (positions[:, 2] - positions[:, 2].min()) / scale
-    on = np.concatenate([[False], (v <= speed) & (h <= height), [False]])
-    edges = np.flatnonzero(on[1:] != on[:-1])
-    return [(int(a), int(b) - 1) for a, b in zip(edges[0::2], edges[1::2]) if b - a >= min_frames]
+    on = v <= speed
+    if not support:
+        on &= (positions[:, 2] - positions[:, 2].min()) / scale <= height
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], on, [False]]).astype(np.int8)))
+    runs = [(int(a), int(b) - 1) for a, b in zip(edges[0::2], edges[1::2]) if b - a >= min_frames]
+    if support:
+        rests = (_rest(positions, v, a, b, height * scale) for a, b in runs)
+        runs = [(a, b) for a, b in rests if b - a + 1 >= min_frames]
+    return runs
+
+
+def _rest(positions, v, a, b, radius):
+    """The frames [first, last] of the slow run [a, b] around its slowest frame that stay
+    within `radius` of where the effector is then: the spot it rests on, without the slow
+    frames of arriving and leaving."""
+    k = a + int(np.argmin(v[a:b + 1]))
+    near = np.linalg.norm(positions[a:b + 1] - positions[k], axis=-1) <= radius
+    far = np.flatnonzero(~near) + a
+    before, after = far[far < k], far[far > k]
+    return int(before.max() + 1 if len(before) else a), int(after.min() - 1 if len(after) else b)
 
 
 def _frames(A, B, C, fallback):
@@ -149,11 +176,13 @@ def apply(context, src, tgt, pairs, frames, Ws, Ps, rot, loc, P, options):
     """Detect (options['from'] == 'DETECT', stored on the target) or read the stored
     contacts and hold them; Ps: the source's pose in src's rig order. Returns
     ([(bone, first frame, last frame)] held, the detected ranges to store or None); stores nothing."""
-    chains = limbs(tgt, pairs, options.get("hands", False))
+    # use_hands asks to detect hands; a hand contact in the stored list is held either way.
+    stored = options.get("from", 'DETECT') != 'DETECT'
+    chains = limbs(tgt, pairs, stored or options.get("hands", False))
     if not chains:
         raise ContactError("contacts need a mapped foot (or hand) with thigh and shin above it on %s" % tgt.obj.name)
     settings = tgt.obj.marionette_retarget
-    if options.get("from", 'DETECT') == 'DETECT':
+    if not stored:
         ranges = detected = detect_all(context, src, tgt, chains, frames, Ws, Ps, options)
     else:
         detected = None
@@ -182,12 +211,16 @@ def detect_all(context, src, tgt, chains, frames, Ws, Ps, options):
     scene = context.scene
     fps = scene.render.fps / scene.render.fps_base
     feet = [c[0] for c in chains.values() if c[3] == "foot"]
-    scale = leg_length(src, [src.index[s] for s in feet], set()) or float(np.ptp(src.rest[:, :3, 3], 0).max())
+    size = float(np.ptp(src.rest[:, :3, 3], 0).max())
+    legs = leg_length(src, [src.index[s] for s in feet], set()) or size
     out = []
-    for j, (s, _, _, _) in chains.items():
+    for j, (s, _, _, role) in chains.items():
+        hand = role == "hand"
+        # A hand's speed and spread are in its own arm's length (hand head up two joints, the wrist to the shoulder).
+        scale = (leg_length(src, [src.index[s]], set()) or size) if hand else legs
         positions = _effector_positions(Ws, Ps, src.index[s])
         for a, b in detect(positions, fps, scale, options.get("speed", SPEED), options.get("height", HEIGHT),
-                           options.get("min_frames", MIN_FRAMES)):
+                           options.get("min_frames", MIN_FRAMES), support=hand):
             out.append((tgt.names[j], int(frames[a]), int(frames[b])))
     return out
 

@@ -91,8 +91,12 @@ def compose(B, rot, loc):
 
 
 def _orthonormal(R):
-    """Rotation parts with unit columns (bones carry no scale; float32 rounding does)."""
-    return R / np.linalg.norm(R, axis=-2, keepdims=True)
+    """Rotation parts with unit columns (bones carry no scale; float32 rounding does), made
+    orthogonal by a Newton-Schulz step, X (3I - X^T X) / 2, which takes float32's 1e-7 to
+    1e-14: products down a chain and the transposes used as inverses then stay rotations
+    (matrix_to_quat refuses 1e-5 off, which a hand reached after two contact holds)."""
+    X = R / np.linalg.norm(R, axis=-2, keepdims=True)
+    return 1.5 * X - 0.5 * X @ np.swapaxes(X, -1, -2) @ X
 
 
 def sample(scene, obj, frames, progress=None):
@@ -371,9 +375,11 @@ class MARIONETTE_OT_retarget(bpy.types.Operator):
         ('STORED', "Stored", "Use the contacts stored (and edited) on the target")))
     use_hands: BoolProperty(name="Hands", default=False, description="Detect hand contacts too")
     contact_speed: FloatProperty(name="Speed", default=contacts.SPEED, min=0.0,
-                                 description="Largest effector speed of a contact, in leg lengths per second")
+                                 description="Largest effector speed of a contact, in leg (hands: arm) "
+                                 "lengths per second")
     contact_height: FloatProperty(name="Height", default=contacts.HEIGHT, min=0.0,
-                                  description="Largest height above the effector's lowest, in leg lengths")
+                                  description="Feet: largest height above the foot's lowest, in leg lengths. "
+                                  "Hands: largest distance from the spot the hand rests on, in arm lengths")
     contact_min_frames: IntProperty(name="Min Frames", default=contacts.MIN_FRAMES, min=1,
                                     description="Shortest contact kept")
     contact_blend: IntProperty(name="Blend", default=contacts.BLEND, min=0,
