@@ -82,44 +82,46 @@ class Channels:
 
 
 def read_action(action):
-    """The Channels of every F-curve of `action`. F-curve modifiers are refused (their effect
-    is not in the keys), as are F-curves with neither keys nor samples."""
-    paths, groups, curves, parts, ext = [], [], [], [], []
-    for fc in action.fcurves:
+    """The Channels of every F-curve of `action`, each key field read with one foreach_get per
+    curve straight into the shared arrays. F-curve modifiers are refused (their effect is not
+    in the keys), as are F-curves with neither keys nor samples."""
+    curves = list(action.fcurves)
+    counts = []
+    for fc in curves:
         if len(fc.modifiers):
             raise Refused("action %s: F-curve %s[%d] has modifiers, which motion editing does not support"
                           % (action.name, fc.data_path, fc.array_index))
-        n = len(fc.keyframe_points)
-        if n:
-            part = {}
+        n = len(fc.keyframe_points) or len(fc.sampled_points)
+        if not n:
+            raise Refused("action %s: F-curve %s[%d] has no keys" % (action.name, fc.data_path, fc.array_index))
+        counts.append(n)
+    starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    K = int(starts[-1])
+    f2 = {name: np.empty((K, 2), np.float32) for name in _FLOAT2}
+    fi = {name: np.empty(K, np.int32) for name in _INT}
+    ff = {name: np.empty(K, np.float32) for name in _FLOAT}
+    ext = np.zeros(len(curves), np.int32)
+    for c, fc in enumerate(curves):
+        k0, k1 = starts[c], starts[c + 1]
+        points = fc.keyframe_points
+        if len(points):
             for name in _FLOAT2:
-                a = np.empty(2 * n, dtype=np.float32)
-                fc.keyframe_points.foreach_get(name, a)
-                part[name] = a.reshape(n, 2).astype(np.float64)
+                points.foreach_get(name, f2[name][k0:k1].ravel())
             for name in _INT:
-                a = np.empty(n, dtype=np.int32)
-                fc.keyframe_points.foreach_get(name, a)
-                part[name] = a
+                points.foreach_get(name, fi[name][k0:k1])
             for name in _FLOAT:
-                a = np.empty(n, dtype=np.float32)
-                fc.keyframe_points.foreach_get(name, a)
-                part[name] = a.astype(np.float64)
-            extend = 1 if fc.extrapolation == 'LINEAR' else 0
-        else:
-            n = len(fc.sampled_points)
-            if not n:
-                raise Refused("action %s: F-curve %s[%d] has no keys" % (action.name, fc.data_path, fc.array_index))
-            a = np.empty(2 * n, dtype=np.float32)
-            fc.sampled_points.foreach_get("co", a)
-            co = a.reshape(n, 2).astype(np.float64)
-            part = linear_keys(co[:, 0], co[:, 1])
-            extend = 0  # samples hold their end values
-        paths.append((fc.data_path, fc.array_index))
-        groups.append(fc.group.name if fc.group else "")
-        curves.append(fc)
-        parts.append(part)
-        ext.append(extend)
-    return concatenate(paths, groups, parts, ext, curves)
+                points.foreach_get(name, ff[name][k0:k1])
+            ext[c] = 1 if fc.extrapolation == 'LINEAR' else 0
+        else:  # samples: LINEAR keys on their frames, end values held
+            fc.sampled_points.foreach_get("co", f2["co"][k0:k1].ravel())
+            f2["handle_left"][k0:k1] = f2["handle_right"][k0:k1] = f2["co"][k0:k1]
+            for name, value in default_fields(k1 - k0, LINEAR).items():
+                (fi if name in fi else ff)[name][k0:k1] = value
+    key = {name: a for name, a in fi.items()}
+    key.update({name: a.astype(np.float64) for name, a in ff.items()})
+    paths = [(fc.data_path, fc.array_index) for fc in curves]
+    groups = [fc.group.name if fc.group else "" for fc in curves]
+    return Channels(paths, groups, starts, *(f2[name].astype(np.float64) for name in _FLOAT2), key, ext, curves)
 
 
 def concatenate(paths, groups, parts, extrapolation, curves=None):
@@ -168,13 +170,17 @@ def hermite_keys(t, y, slopes):
 def _handle_type_fixes(fc, left, right):
     """After fcurve.update(): keys whose (auto) handles Blender moved off the written ones get
     FREE handles (which Blender never recomputes: ALIGNED ones move by a float's last bits)
-    and the written handles back. Returns how many keys were changed."""
+    and the written handles back, bit for bit. Returns how many keys were changed."""
     n = len(left)
     got_l, got_r = np.empty(2 * n, np.float32), np.empty(2 * n, np.float32)
     fc.keyframe_points.foreach_get("handle_left", got_l)
     fc.keyframe_points.foreach_get("handle_right", got_r)
     want_l, want_r = left.astype(np.float32), right.astype(np.float32)
-    moved = (got_l.reshape(n, 2) != want_l).any(axis=1) | (got_r.reshape(n, 2) != want_r).any(axis=1)
+    # Blender's recomputed auto handles within float32 noise of the written ones are kept, with
+    # their auto types (a time-warped or lerped auto curve recomputes to itself up to rounding)
+    tol = 4e-7 * (1.0 + max(float(np.abs(want_l).max()), float(np.abs(want_r).max())))
+    moved = (np.abs(got_l.reshape(n, 2) - want_l) > tol).any(axis=1) | \
+            (np.abs(got_r.reshape(n, 2) - want_r) > tol).any(axis=1)
     if not moved.any():
         return 0
     points = fc.keyframe_points
@@ -190,30 +196,39 @@ def _handle_type_fixes(fc, left, right):
 
 def write_action(name, channels, like=None, keep_handles=True, progress=None):
     """A new action `name` holding `channels` (id_root and groups like `like`'s). With
-    keep_handles the written handles stay as given, bit for bit (keys whose auto handles
-    Blender would recompute otherwise get FREE handles); without, Blender's default auto-clamped handles are
+    keep_handles the written handles stay as given: keys whose auto handles Blender recomputes
+    to them (within float32 noise) keep their types, the others get FREE handles, bit for bit;
+    without, Blender's default auto-clamped handles are
     computed from the keys. Removed again if anything fails."""
     new = bpy.data.actions.new(name)
     try:
         if like is not None and like.id_root:
             new.id_root = like.id_root
+        # float32 / int32 once for the whole action, then one contiguous slice per curve
+        co32, left32, right32 = (a.astype(np.float32) for a in (channels.co, channels.handle_left,
+                                                                 channels.handle_right))
+        fields = {f: channels.key[f].astype(np.int32) for f in _INT}
+        fields.update({f: channels.key[f].astype(np.float32) for f in _FLOAT})
+        added = {"easing": 0, "type": 0, "back": 0.0, "amplitude": 0.0, "period": 0.0}  # what points.add leaves
         for c, ((path, index), group) in enumerate(zip(channels.paths, channels.groups)):
-            co, left, right, fields = channels.keys_of(c)
+            k0, k1 = channels.starts[c], channels.starts[c + 1]
             fc = new.fcurves.new(path, index=index, action_group=group)
             fc.extrapolation = 'LINEAR' if channels.extrapolation[c] == 1 else 'CONSTANT'
             points = fc.keyframe_points
-            points.add(len(co))
-            points.foreach_set("co", co.astype(np.float32).ravel())
-            for field in _INT:
-                points.foreach_set(field, fields[field].astype(np.int32))
-            for field in _FLOAT:
-                points.foreach_set(field, fields[field].astype(np.float32))
+            points.add(int(k1 - k0))
+            points.foreach_set("co", co32[k0:k1].ravel())
+            for field, values in fields.items():
+                part = values[k0:k1]
+                # fields that keep what points.add leaves need no write (the round-trip test checks)
+                if field in added and not part.any():
+                    continue
+                points.foreach_set(field, part)
             if keep_handles:
-                points.foreach_set("handle_left", left.astype(np.float32).ravel())
-                points.foreach_set("handle_right", right.astype(np.float32).ravel())
+                points.foreach_set("handle_left", left32[k0:k1].ravel())
+                points.foreach_set("handle_right", right32[k0:k1].ravel())
             fc.update()
             if keep_handles:
-                _handle_type_fixes(fc, left, right)
+                _handle_type_fixes(fc, channels.handle_left[k0:k1], channels.handle_right[k0:k1])
             if progress is not None:
                 progress.update(c + 1)
     except Exception:

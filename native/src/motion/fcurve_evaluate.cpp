@@ -12,6 +12,7 @@ namespace marionette {
 namespace {
 
 using Keys = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+using KeysRef = Eigen::Ref<const Keys>;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr double kExact = 1e-4;  // Blender's binary search threshold: a time this near a key is on it
 
@@ -30,7 +31,7 @@ double cubic_derivative(double p0, double p1, double p2, double p3, double u) {
 }
 
 // Segment from key a to key b = a + 1 of one channel, at time x inside it.
-Sample bezier_segment(const Keys& co, const Keys& right, const Keys& left, Eigen::Index a, double x) {
+Sample bezier_segment(const KeysRef& co, const KeysRef& right, const KeysRef& left, Eigen::Index a, double x) {
   const Eigen::Index b = a + 1;
   double x0 = co(a, 0), y0 = co(a, 1), x3 = co(b, 0), y3 = co(b, 1);
   double x1 = right(a, 0), y1 = right(a, 1), x2 = left(b, 0), y2 = left(b, 1);
@@ -66,7 +67,7 @@ Sample bezier_segment(const Keys& co, const Keys& right, const Keys& left, Eigen
 }
 
 // One channel (keys k0..k1-1) at time x.
-Sample channel_at(const Keys& co, const Keys& left, const Keys& right, const Eigen::Ref<const Eigen::VectorXi>& ipo,
+Sample channel_at(const KeysRef& co, const KeysRef& left, const KeysRef& right, const Eigen::Ref<const Eigen::VectorXi>& ipo,
                   int extend, Eigen::Index k0, Eigen::Index k1, double x) {
   const Eigen::Index last = k1 - 1;
   const auto extrapolate = [&](Eigen::Index end, Eigen::Index neighbour, bool before) -> Sample {
@@ -129,24 +130,28 @@ void fcurve_evaluate(const Eigen::Ref<const Eigen::VectorXi>& starts, const Eige
   require(extrapolation.size() == C, "extrapolation: expected one value per channel");
   require(co.allFinite() && handle_left.allFinite() && handle_right.allFinite(), "keys: contain NaN or infinite values");
   require(t.allFinite(), "times: contain NaN or infinite values");
+  // (messages built only on failure: these loops run once per key)
   for (Eigen::Index k = 0; k < K; ++k)
-    require(interpolation(k) >= 0 && interpolation(k) <= 2,
-            "interpolation: key " + std::to_string(k) + " is not CONSTANT, LINEAR or BEZIER");
+    if (interpolation(k) < 0 || interpolation(k) > 2)
+      throw invalid_input("interpolation: key " + std::to_string(k) + " is not CONSTANT, LINEAR or BEZIER");
   for (Eigen::Index c = 0; c < C; ++c) {
     require(extrapolation(c) == 0 || extrapolation(c) == 1, "extrapolation: expected 0 (CONSTANT) or 1 (LINEAR)");
     for (Eigen::Index k = starts(c) + 1; k < starts(c + 1); ++k)
-      require(co(k, 0) >= co(k - 1, 0), "co: key times of channel " + std::to_string(c) + " decrease");
+      if (co(k, 0) < co(k - 1, 0))
+        throw invalid_input("co: key times of channel " + std::to_string(c) + " decrease");
   }
-  const Keys keys = co, left = handle_left, right = handle_right;
-  Y.resize(S, C);
-  D.resize(S, C);
+  // Channel by channel into column-major scratch (contiguous per channel), then transposed.
+  Eigen::MatrixXd Yc(S, C), Dc(S, C);
   parallel_for(C, S * C >= 65536 ? 2 : C + 1, [&](std::ptrdiff_t c) {
     for (Eigen::Index s = 0; s < S; ++s) {
-      const Sample v = channel_at(keys, left, right, interpolation, extrapolation(c), starts(c), starts(c + 1), t(s));
-      Y(s, c) = v.value;
-      D(s, c) = v.slope;
+      const Sample v = channel_at(co, handle_left, handle_right, interpolation, extrapolation(c), starts(c),
+                                  starts(c + 1), t(s));
+      Yc(s, c) = v.value;
+      Dc(s, c) = v.slope;
     }
   }, 1);
+  Y = Yc;
+  D = Dc;
 }
 
 }  // namespace marionette

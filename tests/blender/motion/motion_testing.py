@@ -45,7 +45,9 @@ def snapshot(action):
         n = len(fc.keyframe_points)
         fields = []
         for name, width, dtype in (("co", 2, np.float32), ("handle_left", 2, np.float32),
-                                   ("handle_right", 2, np.float32), ("interpolation", 1, np.int32)):
+                                   ("handle_right", 2, np.float32), ("interpolation", 1, np.int32),
+                                   ("easing", 1, np.int32), ("type", 1, np.int32), ("back", 1, np.float32),
+                                   ("amplitude", 1, np.float32), ("period", 1, np.float32)):
             a = np.empty(n * width, dtype=dtype)
             fc.keyframe_points.foreach_get(name, a)
             fields.append(a.tobytes())

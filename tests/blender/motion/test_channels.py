@@ -21,6 +21,8 @@ def random_action(rng, curves=6, keys=12):
         for i, (x, y) in enumerate(zip(t, rng.normal(size=keys))):
             k = fc.keyframe_points.insert(float(x), float(y))
             k.interpolation = rng.choice(['BEZIER', 'BEZIER', 'LINEAR', 'CONSTANT'])
+            if i % 4 == 3:  # key fields that only easing interpolations read, to round-trip as well
+                k.easing, k.type, k.back, k.period = 'EASE_IN', 'BREAKDOWN', float(rng.uniform(1, 3)), 2.5
         fc.extrapolation = 'LINEAR' if c % 2 else 'CONSTANT'
         fc.update()
         for k in list(fc.keyframe_points)[1::3]:  # free handles, some reaching past the neighbours
