@@ -36,7 +36,7 @@ target_link_libraries(marionette PUBLIC Eigen3::Eigen OpenSubdiv::osdCPU TBB::tb
 target_compile_options(marionette PRIVATE -Wall -Wextra)
 # Kernels written to vectorise (see the top of each file): no errno branch on sqrt,
 # selects if-converted, no FMA contraction (the same bits from every ISA clone).
-set_source_files_properties(${PROJECT_SOURCE_DIR}/native/src/math/slerp.cpp
+set_source_files_properties(${PROJECT_SOURCE_DIR}/native/src/math/slerp.cpp ${PROJECT_SOURCE_DIR}/native/src/math/arc_length.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 target_compile_definitions(marionette PUBLIC MARIONETTE_VERSION="${PROJECT_VERSION}")
 

@@ -412,7 +412,25 @@ max error of s_at(u) and of g(u_at(s)) - s. Computed in float64.)")
              return map_params(u, "u", [&](double x) { return t.s_at(x); });
            }, arg("u"), "s = g(u) for a number or (N,) u in the parameter range.")
       .def("u_at", [](const ArcLengthTable& t, const py::handle& s) {
-             return map_params(s, "s", [&](double x) { return t.u_at(x); });
+             // Arrays go through the batch method (checked first, then threaded for large N).
+             return bind::dispatch(s, "s", [&](auto tag) -> py::object {
+               using T = decltype(tag);
+               const auto b = bind::params<T>(s, "s");
+               if (b.single) return py::float_(t.u_at(static_cast<double>(b.rows(0, 0))));
+               py::array_t<T> out(b.size());
+               const Eigen::Index n = b.size();
+               if constexpr (std::is_same_v<T, double>) {
+                 py::gil_scoped_release release;
+                 t.u_at(Eigen::Map<const CurveVector<double>>(b.array.data(), n),
+                        Eigen::Map<CurveVector<double>>(out.mutable_data(), n));
+               } else {
+                 py::gil_scoped_release release;
+                 CurveVector<double> u(n);
+                 t.u_at(Eigen::Map<const CurveVector<T>>(b.array.data(), n).template cast<double>(), u);
+                 Eigen::Map<CurveVector<T>>(out.mutable_data(), n) = u.cast<T>();
+               }
+               return std::move(out);
+             });
            }, arg("s"), "Reparametrize: u = g^-1(s) for a number or (N,) s in [0, length].")
       .def("speed", [](const ArcLengthTable& t, const py::handle& u) {
              return map_params(u, "u", [&](double x) { return t.speed(x); });

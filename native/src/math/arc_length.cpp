@@ -7,7 +7,9 @@
 
 #include "curve_detail.h"
 #include "marionette/math/bernstein.h"
+#include "marionette/error.h"
 #include "marionette/math/bezier_derivative.h"
+#include "marionette/parallel.h"
 
 namespace marionette {
 
@@ -53,6 +55,44 @@ const GaussLegendre& gauss() {
   static const GaussLegendre rule;
   return rule;
 }
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define MARIONETTE_ISA_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define MARIONETTE_ISA_CLONES
+#endif
+
+constexpr int kNodes = 2 * kGaussPoints;  // the two-half rule's nodes (and the Chebyshev points)
+
+// out[i] = |sum_j B_j^n(u[i]) P_j| for count <= kNodes parameters at once: P is
+// one segment's hodograph, (n+1) by d row-major. The loops run across the nodes
+// so that they vectorise (the basis as in bernstein_basis, node by node).
+MARIONETTE_ISA_CLONES void hodograph_speeds(const double* P, int n, Eigen::Index d, const double* u, int count,
+                                            double* out) {
+  double basis[bezier_max_degree + 1][kNodes], t[kNodes], q[kNodes], sq[kNodes];
+  for (int i = 0; i < kNodes; ++i) {
+    const double s = i < count ? u[i] : 0.0;
+    basis[0][i] = 1.0, t[i] = 1.0 - s, q[i] = 1.0, sq[i] = 0.0;
+  }
+  for (int j = 1; j <= n; ++j)
+    for (int i = 0; i < kNodes; ++i) basis[j][i] = basis[j - 1][i] * (i < count ? u[i] : 0.0);
+  for (int j = n; j >= 0; --j) {
+    const double c = binomial(n, j);
+    for (int i = 0; i < kNodes; ++i) {
+      basis[j][i] *= c * q[i];
+      q[i] *= t[i];
+    }
+  }
+  for (Eigen::Index c = 0; c < d; ++c) {
+    double v[kNodes] = {};
+    for (int j = 0; j <= n; ++j) {
+      const double p = P[j * d + c];
+      for (int i = 0; i < kNodes; ++i) v[i] += basis[j][i] * p;
+    }
+    for (int i = 0; i < kNodes; ++i) sq[i] += v[i] * v[i];
+  }
+  for (int i = 0; i < count; ++i) out[i] = std::sqrt(sq[i]);
+}
 }  // namespace
 
 ArcLengthTable::ArcLengthTable(const Eigen::Ref<const CurveRows<double>>& segments, int degree,
@@ -87,19 +127,109 @@ ArcLengthTable::ArcLengthTable(const Eigen::Ref<const CurveRows<double>>& segmen
   }
   // Rounding of the running sum and the inversion tolerance of u_at().
   error_ += (static_cast<double>(entry_segment_.size()) + 8.0) * kEps * length();
+  build_inverse_guess();
+}
+
+// Per table interval, the Chebyshev interpolant p of the speed on kCheb points
+// and its integral G (degree kCheb, G(-1) = 0), in sigma in [-1, 1] across the
+// interval: G is within rounding of g - s_k wherever the table's rule converged,
+// so Newton on it (cheap: Clenshaw sums) leaves u_at one or two evaluations of
+// the quadrature itself, which decides.
+void ArcLengthTable::build_inverse_guess() {
+  const int K = static_cast<int>(entry_segment_.size());
+  static const std::array<std::array<double, kCheb>, kCheb> cosines = [] {
+    std::array<std::array<double, kCheb>, kCheb> c{};
+    const double pi = std::acos(-1.0);
+    for (int j = 0; j < kCheb; ++j)
+      for (int m = 0; m < kCheb; ++m) c[j][m] = std::cos(j * pi * (m + 0.5) / kCheb);
+    return c;
+  }();
+  cheb_.assign(static_cast<size_t>(K) * kChebStride, 0.0);
+  for (int k = 0; k < K; ++k) {
+    const int seg = entry_segment_[k];
+    const double t0 = knots_[seg], h = knots_[seg + 1] - t0;
+    const double a = (t_[k] - t0) / h, b = (t_[k + 1] - t0) / h, half = 0.5 * (b - a), mid = 0.5 * (a + b);
+    double u[kCheb], f[kCheb];
+    for (int m = 0; m < kCheb; ++m) u[m] = mid + half * cosines[1][m];
+    hodograph_speeds(derivative_.row(static_cast<Eigen::Index>(seg) * degree_).data(), degree_ - 1,
+                     derivative_.cols(), u, kCheb, f);
+    double* p = &cheb_[static_cast<size_t>(k) * kChebStride];  // kCheb speed coefficients, then a 0
+    double* G = p + kCheb + 1;                                     // kCheb + 1 integral coefficients
+    for (int j = 0; j < kCheb; ++j) {
+      double sum = 0.0;
+      for (int m = 0; m < kCheb; ++m) sum += f[m] * cosines[j][m];
+      p[j] = (j == 0 ? 1.0 : 2.0) * sum / kCheb;
+    }
+    // Integral of sum p_j T_j, times half (d u / d sigma): T_0 -> T_1, T_j -> T_(j+1)/(2(j+1)) - T_(j-1)/(2(j-1)).
+    auto coef = [&](int j) { return j < kCheb ? p[j] : 0.0; };
+    G[1] = half * (coef(0) - 0.5 * coef(2));
+    for (int j = 2; j <= kCheb; ++j) G[j] = half * (coef(j - 1) - coef(j + 1)) / (2.0 * j);
+    double at_minus_one = 0.0;
+    for (int j = 1; j <= kCheb; ++j) at_minus_one += (j % 2 ? -G[j] : G[j]);
+    G[0] = -at_minus_one;
+    // d sigma / d tau at both ends (tau = target / span), for a cubic Hermite start;
+    // linear (2) where the speed vanishes at an end.
+    double p_lo = 0.0, p_hi = 0.0;
+    for (int j = 0; j < kCheb; ++j) p_hi += p[j], p_lo += (j % 2 ? -p[j] : p[j]);
+    const double span = s_[k + 1] - s_[k], slope = 2.0;
+    double* ends = G + kCheb + 1;
+    ends[0] = half * p_lo > 0.25 * span ? span / (half * p_lo) : slope;
+    ends[1] = half * p_hi > 0.25 * span ? span / (half * p_hi) : slope;
+  }
+}
+
+namespace {
+// sum_j c_j T_j(x) and sum_j e_j T_j(x), j < count, by Clenshaw's recurrence,
+// the two chains interleaved (their latencies overlap).
+inline void chebyshev_sums(const double* c, const double* e, int count, double x, double& sc, double& se) {
+  double c1 = 0.0, c2 = 0.0, e1 = 0.0, e2 = 0.0;
+  const double x2 = 2.0 * x;
+  for (int j = count - 1; j >= 1; --j) {
+    const double c0 = c[j] + x2 * c1 - c2, e0 = e[j] + x2 * e1 - e2;
+    c2 = c1, c1 = c0, e2 = e1, e1 = e0;
+  }
+  sc = c[0] + x * c1 - c2;
+  se = e[0] + x * e1 - e2;
+}
+}  // namespace
+
+double ArcLengthTable::inverse_guess(int k, double target) const {
+  const double* p = &cheb_[static_cast<size_t>(k) * kChebStride];
+  const double* G = p + kCheb + 1;
+  const double span = s_[k + 1] - s_[k];
+  const int seg = entry_segment_[k];
+  const double t0 = knots_[seg], h = knots_[seg + 1] - t0;
+  const double a = (t_[k] - t0) / h, b = (t_[k + 1] - t0) / h, half = 0.5 * (b - a), mid = 0.5 * (a + b);
+  // Cubic Hermite in tau through (0, -1) and (1, 1) with the end slopes: Newton then
+  // needs about two steps.
+  const double tau = target / span, m0 = G[kCheb + 1], m1 = G[kCheb + 2];
+  const double t2 = tau * tau, t3 = t2 * tau;
+  double x = std::clamp(-(2 * t3 - 3 * t2 + 1) + m0 * (t3 - 2 * t2 + tau) + (3 * t2 - 2 * t3) + m1 * (t3 - t2),
+                        -1.0, 1.0);
+  double lo = -1.0, hi = 1.0;
+  // Two Newton steps from the Hermite start reach G's accuracy where the start is
+  // good (error e -> e^2 -> e^4); where it is not (a vanishing end speed), u_at's
+  // own iteration finishes from a point inside the interval.
+  const double ftol = 2.0 * kEps * span;
+  for (int it = 0; it < 2; ++it) {
+    double g, v;
+    chebyshev_sums(G, p, kCheb + 1, x, g, v);
+    const double f = g - target;
+    if (std::abs(f) <= ftol) break;
+    (f < 0.0 ? lo : hi) = x;
+    v *= half;
+    double next = v > 0.0 ? x - f / v : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // left the bracket: bisect
+    x = next;
+  }
+  return t0 + (mid + half * x) * h;
 }
 
 double ArcLengthTable::local_speed(int segment, double u) const {
-  double basis[bezier_max_degree + 1];
-  bernstein_basis(degree_ - 1, u, basis);
-  const Eigen::Index first = static_cast<Eigen::Index>(segment) * degree_;
-  double sq = 0.0;
-  for (Eigen::Index c = 0; c < derivative_.cols(); ++c) {
-    double v = 0.0;
-    for (int j = 0; j < degree_; ++j) v += basis[j] * derivative_(first + j, c);
-    sq += v * v;
-  }
-  return std::sqrt(sq);
+  double v;
+  hodograph_speeds(derivative_.row(static_cast<Eigen::Index>(segment) * degree_).data(), degree_ - 1,
+                   derivative_.cols(), &u, 1, &v);
+  return v;
 }
 
 // Uniform pieces (finer than the hodograph's wiggles) plus the local minima of
@@ -150,8 +280,12 @@ std::vector<double> ArcLengthTable::starting_breaks(int segment) const {
 double ArcLengthTable::local_integral(int segment, double a, double b) const {
   const auto& g = gauss();
   const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+  double u[kGaussPoints], v[kGaussPoints];
+  for (int i = 0; i < kGaussPoints; ++i) u[i] = mid + half * g.x[i];
+  hodograph_speeds(derivative_.row(static_cast<Eigen::Index>(segment) * degree_).data(), degree_ - 1,
+                   derivative_.cols(), u, kGaussPoints, v);
   double sum = 0.0;
-  for (int i = 0; i < kGaussPoints; ++i) sum += g.w[i] * local_speed(segment, mid + half * g.x[i]);
+  for (int i = 0; i < kGaussPoints; ++i) sum += g.w[i] * v[i];
   return sum * half;
 }
 
@@ -183,7 +317,20 @@ double ArcLengthTable::integral_from_entry(int k, double t) const {
   const double a = (t_[k] - t0) / h, x = (t - t0) / h;
   if (x <= a) return 0.0;
   const double mid = 0.5 * (a + x);  // the two-half rule, as in the table
-  return local_integral(seg, a, mid) + local_integral(seg, mid, x);
+  return two_halves(seg, a, mid, x);
+}
+
+// local_integral(a, mid) + local_integral(mid, b), the 16 speeds in one call.
+double ArcLengthTable::two_halves(int segment, double a, double mid, double b) const {
+  const auto& g = gauss();
+  const double h1 = 0.5 * (mid - a), m1 = 0.5 * (a + mid), h2 = 0.5 * (b - mid), m2 = 0.5 * (mid + b);
+  double u[kNodes], v[kNodes];
+  for (int i = 0; i < kGaussPoints; ++i) u[i] = m1 + h1 * g.x[i], u[kGaussPoints + i] = m2 + h2 * g.x[i];
+  hodograph_speeds(derivative_.row(static_cast<Eigen::Index>(segment) * degree_).data(), degree_ - 1,
+                   derivative_.cols(), u, kNodes, v);
+  double left = 0.0, right = 0.0;
+  for (int i = 0; i < kGaussPoints; ++i) left += g.w[i] * v[i], right += g.w[i] * v[kGaussPoints + i];
+  return left * h1 + right * h2;
 }
 
 double ArcLengthTable::speed(double t) const {
@@ -194,17 +341,18 @@ double ArcLengthTable::speed(double t) const {
 }
 
 double ArcLengthTable::s_at(double t) const {
-  require(t >= knots_.front() && t <= knots_.back(),
-          "ArcLengthTable.s_at: u = " + std::to_string(t) + " outside [" + std::to_string(knots_.front()) + ", " +
-              std::to_string(knots_.back()) + "]");
+  if (!(t >= knots_.front() && t <= knots_.back()))  // the message only on failure: this runs per query
+    throw invalid_input("ArcLengthTable.s_at: u = " + std::to_string(t) + " outside [" +
+                        std::to_string(knots_.front()) + ", " + std::to_string(knots_.back()) + "]");
   const int K = static_cast<int>(entry_segment_.size());
   const int k = std::clamp(static_cast<int>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1, 0, K - 1);
   return s_[k] + integral_from_entry(k, t);
 }
 
 double ArcLengthTable::u_at(double s) const {
-  require(s >= 0.0 && s <= length(),
-          "ArcLengthTable.u_at: s = " + std::to_string(s) + " outside [0, length = " + std::to_string(length()) + "]");
+  if (!(s >= 0.0 && s <= length()))
+    throw invalid_input("ArcLengthTable.u_at: s = " + std::to_string(s) + " outside [0, length = " +
+                        std::to_string(length()) + "]");
   const int K = static_cast<int>(entry_segment_.size());
   // First table interval whose end reaches s.
   const int k = std::min(static_cast<int>(std::lower_bound(s_.begin() + 1, s_.end(), s) - (s_.begin() + 1)), K - 1);
@@ -212,13 +360,15 @@ double ArcLengthTable::u_at(double s) const {
   const double target = s - s_[k], span = s_[k + 1] - s_[k];
   if (target <= 0.0 || span <= 0.0) return lo;
   const double ftol = 4.0 * kEps * length();
-  double x = lo + (hi - lo) * std::min(target / span, 1.0);
+  double x = std::clamp(inverse_guess(k, target), lo, hi);
   for (int it = 0; it < 100; ++it) {
     const double f = integral_from_entry(k, x) - target;  // increasing in x
     if (std::abs(f) <= ftol) break;
     (f < 0.0 ? lo : hi) = x;
     if (hi - lo <= 2.0 * kEps * std::max(std::abs(lo), std::abs(hi))) break;
-    const double v = speed(x);
+    const int seg = entry_segment_[k];
+    const double t0 = knots_[seg], h = knots_[seg + 1] - t0;
+    const double v = local_speed(seg, (x - t0) / h) / h;
     double next = v > 0.0 ? x - f / v : lo;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket: bisect
     x = next;
@@ -228,7 +378,16 @@ double ArcLengthTable::u_at(double s) const {
 
 void ArcLengthTable::u_at(const Eigen::Ref<const CurveVector<double>>& s, Eigen::Ref<CurveVector<double>> u) const {
   curve_detail::require_output(u, s.size(), 1, "ArcLengthTable.u_at");
-  for (Eigen::Index i = 0; i < s.size(); ++i) u[i] = u_at(s[i]);
+  // Checked first, so that the (parallel) loop cannot throw; the first bad s is named.
+  for (Eigen::Index i = 0; i < s.size(); ++i)
+    if (!(s[i] >= 0.0 && s[i] <= length())) u_at(s[i]);
+  // About 0.2 us a query: a second core pays from a few thousand on (measured
+  // with bench_curves' row).
+  parallel_chunks(s.size(), 4096, [&](std::ptrdiff_t a, std::ptrdiff_t b) {
+    for (std::ptrdiff_t i = a; i < b; ++i) u[i] = u_at(s[i]);
+  }, 1024);
 }
 
 }  // namespace marionette
+
+#undef MARIONETTE_ISA_CLONES

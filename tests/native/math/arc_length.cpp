@@ -146,6 +146,25 @@ TEST(curves_arc_length, random_curves_match_simpson_and_subdivision) {
   }
 }
 
+TEST(curves_arc_length, large_batches_invert_s_at_like_single_queries) {
+  // A batch large enough to run on several threads: every u is the scalar u_at's
+  // and inverts s_at, on a spline with corners and a cusp-like slow stretch; a bad
+  // s anywhere in the batch throws before any work.
+  CurveRows<double> p = random_points(40, 3);
+  p.row(9) = p.row(10);  // a vanishing end speed inside the spline (rows 8..11 are one cubic)
+  const ArcLengthTable t(p, 3, CurveVector<double>(), 1e-10);
+  const Eigen::Index m = 20000;
+  CurveVector<double> s = CurveVector<double>::LinSpaced(m, 0, t.length()), u(m);
+  t.u_at(s, u);
+  for (Eigen::Index k = 0; k < m; k += 7) {
+    EXPECT_EQ(u[k], t.u_at(s[k])) << k;
+    EXPECT_NEAR(t.s_at(u[k]), s[k], 1e-13 * (1 + t.length())) << k;
+  }
+  for (Eigen::Index k = 1; k < m; ++k) ASSERT_GE(u[k], u[k - 1]) << k;
+  s[m / 2] = -1e-9;
+  EXPECT_THROW(t.u_at(s, u), invalid_input);
+}
+
 TEST(curves_arc_length, splines_add_their_segments) {
   const CurveRows<double> p = random_points(6, 3);
   CurveVector<double> knots = curve_testing::random_knots(6);

@@ -8,7 +8,9 @@
 // keeps the two-half value. Each segment starts from uniform pieces split
 // further at the minima of the speed, where |f'| can have a kink (cusps, and
 // every turning point of a 1D curve). Between table entries g is evaluated by the same
-// quadrature, and inverted by Newton's method safeguarded by bisection.
+// quadrature, and inverted by Newton's method safeguarded by bisection, started
+// from a per-interval Chebyshev interpolant of g (so that one evaluation of the
+// quadrature usually decides).
 // Computed in double whatever the input precision.
 #include <Eigen/Core>
 #include <vector>
@@ -53,12 +55,18 @@ class ArcLengthTable {
   void refine(int segment, double a, double b, double whole, int depth, double tol_per_u);
   int segment_of(double t) const;
   double integral_from_entry(int k, double t) const;  // g(t) - s_k, t in [t_k, t_(k+1)]
+  double two_halves(int segment, double a, double mid, double b) const;
+  void build_inverse_guess();
+  double inverse_guess(int k, double target) const;  // u_at's start in table interval k, s = s_k + target
 
   int degree_ = 0;
   std::vector<double> knots_;          // #S+1
   CurveRows<double> derivative_;       // #S*n by d, each segment's hodograph (local u)
   std::vector<double> t_, s_;          // table
   std::vector<int> entry_segment_;     // segment of table interval k
+  static constexpr int kCheb = 16;     // Chebyshev points per table interval
+  static constexpr int kChebStride = 2 * kCheb + 4;
+  std::vector<double> cheb_;           // #K by kChebStride: speed and integral coefficients, end slopes
   double error_ = 0.0;
 };
 
