@@ -12,7 +12,7 @@ import re
 import bpy
 from bpy.props import BoolProperty, CollectionProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
-from .contacts import MarionetteContact
+from .contacts import HEIGHT_HELP, SPEED_HELP, MarionetteContact
 
 # Canonical roles and their spellings (lower case, separators removed, side and trailing
 # digits stripped). CMU's lhipjoint and lwrist are bones of their own and keep no role.
@@ -139,9 +139,9 @@ class MarionetteRetargetScene(bpy.types.PropertyGroup):
                                description="Hold planted feet (and hands) in place with limb IK")
     use_hands: BoolProperty(name="Hands", default=False, description="Detect hand contacts too")
     contact_speed: FloatProperty(name="Speed", default=0.5, min=0.0,
-                                 description="Largest effector speed of a contact, in leg lengths per second")
+                                 description=SPEED_HELP)
     contact_height: FloatProperty(name="Height", default=0.1, min=0.0,
-                                  description="Largest height above the effector's lowest, in leg lengths")
+                                  description=HEIGHT_HELP)
     contact_min_frames: IntProperty(name="Min Frames", default=3, min=1, description="Shortest contact kept")
     contact_blend: IntProperty(name="Blend", default=3, min=0,
                                description="Frames over which IK eases in before and out after a contact")

@@ -29,6 +29,10 @@ SPEED = 0.5       # leg lengths per second
 HEIGHT = 0.1      # leg lengths above the effector's lowest
 MIN_FRAMES = 3
 BLEND = 3
+# The tooltips of these settings, shared by the operator and the panel's PropertyGroup.
+SPEED_HELP = "Largest effector speed of a contact, in leg (hands: arm) lengths per second"
+HEIGHT_HELP = ("Feet: largest height above the foot's lowest, in leg lengths. "
+               "Hands: largest distance from the spot the hand rests on, in arm lengths")
 
 
 class ContactError(ValueError):

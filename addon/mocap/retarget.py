@@ -375,11 +375,9 @@ class MARIONETTE_OT_retarget(bpy.types.Operator):
         ('STORED', "Stored", "Use the contacts stored (and edited) on the target")))
     use_hands: BoolProperty(name="Hands", default=False, description="Detect hand contacts too")
     contact_speed: FloatProperty(name="Speed", default=contacts.SPEED, min=0.0,
-                                 description="Largest effector speed of a contact, in leg (hands: arm) "
-                                 "lengths per second")
+                                 description=contacts.SPEED_HELP)
     contact_height: FloatProperty(name="Height", default=contacts.HEIGHT, min=0.0,
-                                  description="Feet: largest height above the foot's lowest, in leg lengths. "
-                                  "Hands: largest distance from the spot the hand rests on, in arm lengths")
+                                  description=contacts.HEIGHT_HELP)
     contact_min_frames: IntProperty(name="Min Frames", default=contacts.MIN_FRAMES, min=1,
                                     description="Shortest contact kept")
     contact_blend: IntProperty(name="Blend", default=contacts.BLEND, min=0,
