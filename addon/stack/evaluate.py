@@ -177,6 +177,12 @@ def run(obj, positions, deformers, ctx=None, reuse=False):
                 kind.deform(ctx, d, current, out)
             except ValueError as ex:
                 problem = "%s: %s" % (d.name, ex)
+            else:
+                # One sum (~0.3 ms a million coordinates) tells a NaN, an inf or an overflow:
+                # a control at a huge or NaN place gives no result, and says so.
+                if not np.isfinite(np.add.reduce(out, axis=None)):
+                    problem = ("%s: its result is not finite (NaN, infinite or out of range): is a control "
+                               "at a NaN, infinite or huge position?" % d.name)
         _set_error(d, problem or "")
         if problem:
             continue

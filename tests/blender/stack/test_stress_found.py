@@ -4,7 +4,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import evaluated_positions, make_active
+from conftest import evaluated_positions, make_active, rest_positions
 from stack_testing import bent_ffd
 
 
@@ -69,3 +69,24 @@ def test_a_nan_rig_transform_is_reported_on_the_chain(open_fixture, where):
         arm.pose.bones["root"].location.x = 0.0
     bpy.context.view_layer.update()
     assert chain.problem == "" and chain.error < 1e-3  # and it solves again
+
+
+def test_a_huge_armature_transform_gives_an_error_not_nans(open_fixture):
+    """stress (--seed 68 --steps 1,): bad_control moved the skin's armature to y = inf
+    (Blender keeps the largest float): the skinned mesh was NaN and inf, no deformer said
+    why. Now the deformer reports it and gives no result; back in place, it skins again."""
+    open_fixture("ffd")
+    obj = bpy.data.objects["test_ffd_linear"]
+    arm, chain = _rig_with_chain()
+    obj.vertex_groups.new(name="tip").add(range(len(obj.data.vertices)), 1.0, 'REPLACE')  # (posed by IK)
+    make_active(obj)
+    assert bpy.ops.marionette.skin_add(armature=arm.name, ignore_unmatched_groups=True) == {'FINISHED'}
+    rest, before = rest_positions(obj), evaluated_positions(obj)
+    assert np.abs(before - rest).max() > 1e-2
+    arm.location.y = float("inf")
+    got = evaluated_positions(obj)
+    d = obj.marionette.deformers[0]
+    assert "not finite" in d.error and np.array_equal(got, rest)
+    arm.location.y = 0.0
+    got = evaluated_positions(obj)
+    assert d.error == "" and np.abs(got - before).max() < 1e-6
