@@ -235,7 +235,7 @@ class Local:
     """N Blender processes at a time on this machine; the bake first, renders after it succeeds."""
 
     def __init__(self, job):
-        self.job, self.procs, self.cancelled = job, {}, False
+        self.job, self.procs, self.cancelled, self.started = job, {}, False, {}
         signal.signal(signal.SIGTERM, self._cancel)
         signal.signal(signal.SIGINT, self._cancel)
 
@@ -254,13 +254,14 @@ class Local:
         proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
                                 env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
         self.procs[task_id] = (proc, log, attempt, frames, log_path, retry)
+        self.started[task_id] = time.monotonic()
         self.job.data["running"][task_id] = {"pid": proc.pid, "start": start_time(proc.pid),
                                              "attempt": attempt, "frames": frames, "log": log_path}
         self.job.save()
 
     def _reap(self, task_id):
         proc, log, attempt, frames, log_path, retry = self.procs.pop(task_id)
-        log.write("# exit status %d\n" % proc.returncode)
+        log.write("# exit status %d after %.1f s\n" % (proc.returncode, time.monotonic() - self.started[task_id]))
         log.close()
         del self.job.data["running"][task_id]
         return proc.returncode, attempt, frames, log_path, retry

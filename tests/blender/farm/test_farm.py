@@ -260,3 +260,36 @@ def test_cancel_stops_the_workers(shot, tmp_path):
         time.sleep(0.3)
     assert job_json(out)["state"] == "cancelled"
     assert marionette_farm.start_time(pid) is None, "the Blender worker must be gone"
+
+
+def test_ik_chains_are_baked_to_keys(tmp_path):
+    """The bake task keys an IK chain: the baked file plays the live solve with the chain off."""
+    sys.path.insert(0, os.path.join(SOURCE, "tests", "blender", "ik"))
+    from ik_common import add_chain, joints, reach
+    bpy.ops.wm.open_mainfile(filepath=os.path.join(FIXTURES, "ik.blend"))
+    obj, _ = add_chain("test_chain10", "target_chain10")
+    scene = bpy.context.scene
+    if scene.camera is None:
+        scene.camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        scene.collection.objects.link(scene.camera)
+    scene.render.engine = 'CYCLES'
+    scene.cycles.samples = 1
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 8, 6, 100
+    live = {}
+    for f in (1, 3):
+        scene.frame_set(f)
+        live[f] = joints(obj)
+    assert np.abs(live[1] - live[3]).max() > 1e-3 * reach(obj), "the target must move"
+    blend = str(tmp_path / "ik_shot.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    out = tmp_path / "out"
+    result = submit(blend, out, "--frames", "1-3", "--chunk", 3)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert job_json(out)["baked"]["ik"] == ["test_chain10"]
+    bpy.ops.wm.open_mainfile(filepath=str(out / "baked" / "baked.blend"))
+    obj = bpy.data.objects["test_chain10"]
+    assert not any(c.enabled for c in obj.marionette_ik.chains) and obj.animation_data.action.fcurves
+    for f in (3, 1):
+        bpy.context.scene.frame_set(f)
+        assert np.abs(joints(obj) - live[f]).max() < 1e-5 * reach(obj), f
