@@ -60,14 +60,15 @@ def nla_frames(arm, strips, frames):
     """Time of scene.frame_set on every frame with these NLA strips [(action, start, scale, influence)]."""
     adt = arm.animation_data_create()
     adt.action = None
-    for start, (action, frame, scale, influence) in enumerate(strips):
+    for action, frame, scale, influence in strips:
         track = adt.nla_tracks.new()
         strip = track.strips.new(action.name, int(frame), action)
         strip.scale = scale
         strip.blend_type = 'REPLACE'
         if influence != 1.0:
-            strip.use_animated_influence = True
+            strip.use_animated_influence = True  # (this keys influence 1.0 at the current frame)
             strip.influence = influence
+            strip.keyframe_insert("influence", frame=1)
     scene = bpy.context.scene
     t0 = time.perf_counter()
     for f in frames:

@@ -65,10 +65,15 @@ class Channels:
         fast = [j for j, c in enumerate(cols) if (self.keys_of(c)[3]["interpolation"] <= BEZIER).all()]
         if fast:
             sel = [cols[j] for j in fast]
-            rows = np.concatenate([np.arange(self.starts[c], self.starts[c + 1]) for c in sel])
-            starts = np.concatenate([[0], np.cumsum([self.starts[c + 1] - self.starts[c] for c in sel])])
-            y, d = native.fcurve_evaluate(starts, self.co[rows], self.handle_left[rows], self.handle_right[rows],
-                                          self.key["interpolation"][rows], self.extrapolation[sel], times)
+            if sel == list(range(len(self))):  # every channel in order: the arrays as they are
+                y, d = native.fcurve_evaluate(self.starts, self.co, self.handle_left, self.handle_right,
+                                              self.key["interpolation"], self.extrapolation, times)
+            else:
+                rows = np.concatenate([np.arange(self.starts[c], self.starts[c + 1]) for c in sel])
+                starts = np.concatenate([[0], np.cumsum([self.starts[c + 1] - self.starts[c] for c in sel])])
+                y, d = native.fcurve_evaluate(starts, self.co[rows], self.handle_left[rows],
+                                              self.handle_right[rows], self.key["interpolation"][rows],
+                                              self.extrapolation[sel], times)
             Y[:, fast], D[:, fast] = y, d
         for j, c in enumerate(cols):
             if j in fast:

@@ -68,7 +68,7 @@ Sample bezier_segment(const KeysRef& co, const KeysRef& right, const KeysRef& le
 
 // One channel (keys k0..k1-1) at time x.
 Sample channel_at(const KeysRef& co, const KeysRef& left, const KeysRef& right, const Eigen::Ref<const Eigen::VectorXi>& ipo,
-                  int extend, Eigen::Index k0, Eigen::Index k1, double x) {
+                  int extend, Eigen::Index k0, Eigen::Index k1, double x, Eigen::Index& hint) {
   const Eigen::Index last = k1 - 1;
   const auto extrapolate = [&](Eigen::Index end, Eigen::Index neighbour, bool before) -> Sample {
     const double y = co(end, 1);
@@ -86,12 +86,20 @@ Sample channel_at(const KeysRef& co, const KeysRef& left, const KeysRef& right, 
   };
   if (x <= co(k0, 0)) return extrapolate(k0, k0 + 1, true);
   if (x >= co(last, 0)) return extrapolate(last, last - 1, false);
-  // First key after x, then the segment a..a+1 that holds it.
+  // The segment lo..hi = lo+1 that holds x: a few steps on from the previous time's segment
+  // (times usually come in order), else a binary search.
   Eigen::Index lo = k0, hi = last;  // co(lo) < x < co(hi)
-  while (hi - lo > 1) {
-    const Eigen::Index mid = (lo + hi) / 2;
-    (co(mid, 0) <= x ? lo : hi) = mid;
+  Eigen::Index g = std::min(std::max(hint, k0), last - 1);
+  for (int step = 0; step < 4 && g < last - 1 && co(g + 1, 0) <= x; ++step) ++g;
+  if (co(g, 0) <= x && x < co(g + 1, 0)) {
+    lo = g, hi = g + 1;
+  } else {
+    while (hi - lo > 1) {
+      const Eigen::Index mid = (lo + hi) / 2;
+      (co(mid, 0) <= x ? lo : hi) = mid;
+    }
   }
+  hint = lo;
   Eigen::Index a = lo;
   if (std::abs(co(hi, 0) - x) < kExact) a = hi;
   if (std::abs(co(a, 0) - x) < kExact) {  // on a key: its value, the slope of the segment it starts
@@ -143,9 +151,10 @@ void fcurve_evaluate(const Eigen::Ref<const Eigen::VectorXi>& starts, const Eige
   // Channel by channel into column-major scratch (contiguous per channel), then transposed.
   Eigen::MatrixXd Yc(S, C), Dc(S, C);
   parallel_for(C, S * C >= 65536 ? 2 : C + 1, [&](std::ptrdiff_t c) {
+    Eigen::Index hint = starts(c);
     for (Eigen::Index s = 0; s < S; ++s) {
       const Sample v = channel_at(co, handle_left, handle_right, interpolation, extrapolation(c), starts(c),
-                                  starts(c + 1), t(s));
+                                  starts(c + 1), t(s), hint);
       Yc(s, c) = v.value;
       Dc(s, c) = v.slope;
     }
