@@ -108,6 +108,9 @@ def _modifier(obj, create):
         return None, None
     mod = obj.modifiers.new(MODIFIER, 'NODES')
     mod.node_group = node_group()
+    # Muted until the first write: without a holder it would set every position to 0 (a
+    # stack whose first evaluation gives nothing, all its deformers failing, never writes).
+    mod.show_viewport = mod.show_render = False
     mod.show_in_editmode = False
     mod.show_expanded = False
     # Deformers come before Blender's own modifiers, as deform modifiers do.

@@ -90,3 +90,18 @@ def test_a_huge_armature_transform_gives_an_error_not_nans(open_fixture):
     arm.location.y = 0.0
     got = evaluated_positions(obj)
     assert d.error == "" and np.abs(got - before).max() < 1e-6
+
+
+def test_a_first_deformer_that_fails_shows_the_rest_not_the_origin(open_fixture):
+    """stress (--seed 79 --steps 13,17,19,22): an FFD added to a mesh with a vertex at 1e30
+    fails (its lattice's matrix is not finite); its output modifier, made on, but with no
+    result written, set every vertex to the origin until some other change."""
+    open_fixture("ffd")
+    obj = bpy.data.objects["test_ffd_linear"]
+    obj.data.vertices[0].co.y = 1e30
+    rest = rest_positions(obj)
+    make_active(obj)
+    assert bpy.ops.marionette.ffd_add(resolution=(3, 3, 3)) == {'FINISHED'}
+    got = evaluated_positions(obj)
+    assert obj.marionette.deformers[0].error != ""
+    assert np.array_equal(got, rest)
