@@ -205,6 +205,11 @@ def create(args):
         if old != request:
             changed = ", ".join(k for k in request if old[k] != request[k])
             raise FarmError("%s holds another job (%s differ): choose a new --output" % (root, changed))
+        runner = job.data.get("runner", {})
+        if job.data.get("state") in ("submitted", "baking", "rendering") and runner.get("start") is not None \
+                and start_time(runner["pid"]) == runner["start"]:
+            raise FarmError("the job in %s is still running (runner pid %d): wait, or cancel it first"
+                            % (root, runner["pid"]))
     elif os.path.isdir(root) and os.listdir(root):
         raise FarmError("%s is not empty and holds no job.json: choose a new --output" % root)
     os.makedirs(root, mode=0o750, exist_ok=True)

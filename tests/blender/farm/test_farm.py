@@ -255,6 +255,8 @@ def test_cancel_stops_the_workers(shot, tmp_path):
         pytest.fail("the render task never started")
     pid = d["running"]["render-001"]["pid"]
     assert "running 40" in run("status", out).stdout
+    again = run(shot, "submit", "--output", out, "--frames", "1-40", "--chunk", 40, "--wait")
+    assert again.returncode != 0 and "still running" in again.stderr
     assert run("cancel", out).returncode == 0
     while time.time() < deadline and job_json(out)["state"] != "cancelled":
         time.sleep(0.3)
