@@ -4,7 +4,7 @@ BLENDER ?= blender
 JOBS    ?= $(shell nproc)
 BLENDER_RUN = $(BLENDER) -b --factory-startup --python-exit-code 1
 
-.PHONY: all deps configure build install test test-asan fuzz demo screenshots bench fixtures package package-test bare-root-test clean
+.PHONY: all deps configure build install test test-asan fuzz stress demo screenshots bench fixtures package package-test bare-root-test clean
 
 all: build
 
@@ -38,6 +38,14 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 fuzz: deps
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/fuzz.sh $(FUZZ_BUILD)
+
+# Random seeded sequences of user actions on the stack, every invariant checked after each step
+# (tests/stress/): 1,000 sequences of 30 steps, or as many as STRESS_SECONDS allows; then the memory test.
+STRESS_SECONDS ?=
+stress: build
+	@BLENDER_USER_SCRIPTS=$(abspath $(BUILD))/stage /usr/bin/python3 tests/stress/run_stress.py --blender $(BLENDER) \
+	  --steps 30 $(if $(STRESS_SECONDS),--seconds $(STRESS_SECONDS),--sequences 1000)
+	@BLENDER_USER_SCRIPTS=$(abspath $(BUILD))/stage $(BLENDER_RUN) --python tests/stress/memory.py
 
 demo: install
 	@$(BLENDER_RUN) --addons marionette --python scripts/demo.py -- --output $(BUILD)/demo

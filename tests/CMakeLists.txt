@@ -21,6 +21,19 @@ foreach(suite_dir ${MARIONETTE_BLENDER_SUITES})
   endif()
 endforeach()
 
+# The stress harness (tests/stress/): 100 seeded sequences of 30 user actions on the stack, each
+# in a child Blender, every invariant checked after every step; a failure is shrunk and printed
+# as its replay command. And 10,000 evaluations of a stack of every kind in constant memory.
+add_test(NAME stress.quick
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stress/run_stress.py --sequences 100 --steps 30
+          --shrink-seconds 300 --blender ${BLENDER_EXECUTABLE})
+add_test(NAME stress.memory
+  COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+          --python ${CMAKE_CURRENT_SOURCE_DIR}/stress/memory.py)
+set_tests_properties(stress.quick stress.memory PROPERTIES
+  ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_BINARY_DIR}/stage;MARIONETTE_SOURCE=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 900)
+
 # The UI test: every panel drawn in a real Blender window under Xvfb (tests/ui/, started by
 # scripts/screenshots.py, which fails on any error a draw prints to the console).
 add_test(NAME ui.panels
