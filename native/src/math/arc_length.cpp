@@ -178,51 +178,56 @@ void ArcLengthTable::build_inverse_guess() {
   }
 }
 
-namespace {
-// sum_j c_j T_j(x) and sum_j e_j T_j(x), j < count, by Clenshaw's recurrence,
-// the two chains interleaved (their latencies overlap).
-inline void chebyshev_sums(const double* c, const double* e, int count, double x, double& sc, double& se) {
-  double c1 = 0.0, c2 = 0.0, e1 = 0.0, e2 = 0.0;
-  const double x2 = 2.0 * x;
-  for (int j = count - 1; j >= 1; --j) {
-    const double c0 = c[j] + x2 * c1 - c2, e0 = e[j] + x2 * e1 - e2;
-    c2 = c1, c1 = c0, e2 = e1, e1 = e0;
-  }
-  sc = c[0] + x * c1 - c2;
-  se = e[0] + x * e1 - e2;
-}
-}  // namespace
 
-double ArcLengthTable::inverse_guess(int k, double target) const {
-  const double* p = &cheb_[static_cast<size_t>(k) * kChebStride];
-  const double* G = p + kCheb + 1;
-  const double span = s_[k + 1] - s_[k];
-  const int seg = entry_segment_[k];
-  const double t0 = knots_[seg], h = knots_[seg + 1] - t0;
-  const double a = (t_[k] - t0) / h, b = (t_[k + 1] - t0) / h, half = 0.5 * (b - a), mid = 0.5 * (a + b);
-  // Cubic Hermite in tau through (0, -1) and (1, 1) with the end slopes: Newton then
-  // needs about two steps.
-  const double tau = target / span, m0 = G[kCheb + 1], m1 = G[kCheb + 2];
-  const double t2 = tau * tau, t3 = t2 * tau;
-  double x = std::clamp(-(2 * t3 - 3 * t2 + 1) + m0 * (t3 - 2 * t2 + tau) + (3 * t2 - 2 * t3) + m1 * (t3 - t2),
-                        -1.0, 1.0);
-  double lo = -1.0, hi = 1.0;
+void ArcLengthTable::inverse_guesses(const int* ks, const double* targets, int count, double* out) const {
+  // Up to kLanes queries side by side: each one's Clenshaw sums are a chain of
+  // dependent operations, and interleaving independent chains keeps the core busy.
+  // Every lane does exactly the arithmetic of a single query (count = 1).
+  const double *P[kLanes], *G[kLanes];
+  double x[kLanes], lo[kLanes], hi[kLanes], half[kLanes], mid[kLanes], t0[kLanes], h[kLanes], ftol[kLanes];
+  bool active[kLanes];
+  for (int l = 0; l < count; ++l) {
+    const int k = ks[l];
+    P[l] = &cheb_[static_cast<size_t>(k) * kChebStride];
+    G[l] = P[l] + kCheb + 1;
+    const double span = s_[k + 1] - s_[k];
+    const int seg = entry_segment_[k];
+    t0[l] = knots_[seg], h[l] = knots_[seg + 1] - t0[l];
+    const double a = (t_[k] - t0[l]) / h[l], b = (t_[k + 1] - t0[l]) / h[l];
+    half[l] = 0.5 * (b - a), mid[l] = 0.5 * (a + b);
+    // Cubic Hermite in tau through (0, -1) and (1, 1) with the end slopes.
+    const double tau = targets[l] / span, m0 = G[l][kCheb + 1], m1 = G[l][kCheb + 2];
+    const double t2 = tau * tau, t3 = t2 * tau;
+    x[l] = std::clamp(-(2 * t3 - 3 * t2 + 1) + m0 * (t3 - 2 * t2 + tau) + (3 * t2 - 2 * t3) + m1 * (t3 - t2),
+                      -1.0, 1.0);
+    lo[l] = -1.0, hi[l] = 1.0, ftol[l] = 2.0 * kEps * span, active[l] = true;
+  }
   // Two Newton steps from the Hermite start reach G's accuracy where the start is
   // good (error e -> e^2 -> e^4); where it is not (a vanishing end speed), u_at's
   // own iteration finishes from a point inside the interval.
-  const double ftol = 2.0 * kEps * span;
   for (int it = 0; it < 2; ++it) {
-    double g, v;
-    chebyshev_sums(G, p, kCheb + 1, x, g, v);
-    const double f = g - target;
-    if (std::abs(f) <= ftol) break;
-    (f < 0.0 ? lo : hi) = x;
-    v *= half;
-    double next = v > 0.0 ? x - f / v : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // left the bracket: bisect
-    x = next;
+    double c1[kLanes], c2[kLanes], e1[kLanes], e2[kLanes], x2[kLanes];
+    for (int l = 0; l < count; ++l) c1[l] = c2[l] = e1[l] = e2[l] = 0.0, x2[l] = 2.0 * x[l];
+    for (int j = kCheb; j >= 1; --j)  // Clenshaw on G and p (padded with a 0) together
+      for (int l = 0; l < count; ++l) {
+        const double c0 = G[l][j] + x2[l] * c1[l] - c2[l], e0 = P[l][j] + x2[l] * e1[l] - e2[l];
+        c2[l] = c1[l], c1[l] = c0, e2[l] = e1[l], e1[l] = e0;
+      }
+    for (int l = 0; l < count; ++l) {
+      if (!active[l]) continue;
+      const double f = G[l][0] + x[l] * c1[l] - c2[l] - targets[l];
+      if (std::abs(f) <= ftol[l]) {
+        active[l] = false;
+        continue;
+      }
+      (f < 0.0 ? lo[l] : hi[l]) = x[l];
+      const double v = half[l] * (P[l][0] + x[l] * e1[l] - e2[l]);
+      double next = v > 0.0 ? x[l] - f / v : 0.5 * (lo[l] + hi[l]);
+      if (!(next > lo[l] && next < hi[l])) next = 0.5 * (lo[l] + hi[l]);  // left the bracket: bisect
+      x[l] = next;
+    }
   }
-  return t0 + (mid + half * x) * h;
+  for (int l = 0; l < count; ++l) out[l] = t0[l] + (mid[l] + half[l] * x[l]) * h[l];
 }
 
 double ArcLengthTable::local_speed(int segment, double u) const {
@@ -349,18 +354,21 @@ double ArcLengthTable::s_at(double t) const {
   return s_[k] + integral_from_entry(k, t);
 }
 
-double ArcLengthTable::u_at(double s) const {
-  if (!(s >= 0.0 && s <= length()))
+int ArcLengthTable::locate(double s, double& target) const {
+  if (!(s >= 0.0 && s <= length()))  // the message only on failure: this runs per query
     throw invalid_input("ArcLengthTable.u_at: s = " + std::to_string(s) + " outside [0, length = " +
                         std::to_string(length()) + "]");
   const int K = static_cast<int>(entry_segment_.size());
   // First table interval whose end reaches s.
   const int k = std::min(static_cast<int>(std::lower_bound(s_.begin() + 1, s_.end(), s) - (s_.begin() + 1)), K - 1);
+  target = s - s_[k];
+  return target <= 0.0 || s_[k + 1] - s_[k] <= 0.0 ? -1 - k : k;  // negative: u is t_k
+}
+
+double ArcLengthTable::finish_u(int k, double target, double x) const {
   double lo = t_[k], hi = t_[k + 1];
-  const double target = s - s_[k], span = s_[k + 1] - s_[k];
-  if (target <= 0.0 || span <= 0.0) return lo;
+  x = std::clamp(x, lo, hi);
   const double ftol = 4.0 * kEps * length();
-  double x = std::clamp(inverse_guess(k, target), lo, hi);
   for (int it = 0; it < 100; ++it) {
     const double f = integral_from_entry(k, x) - target;  // increasing in x
     if (std::abs(f) <= ftol) break;
@@ -376,6 +384,15 @@ double ArcLengthTable::u_at(double s) const {
   return x;
 }
 
+double ArcLengthTable::u_at(double s) const {
+  double target;
+  const int k = locate(s, target);
+  if (k < 0) return t_[-1 - k];
+  double x;
+  inverse_guesses(&k, &target, 1, &x);
+  return finish_u(k, target, x);
+}
+
 void ArcLengthTable::u_at(const Eigen::Ref<const CurveVector<double>>& s, Eigen::Ref<CurveVector<double>> u) const {
   curve_detail::require_output(u, s.size(), 1, "ArcLengthTable.u_at");
   // Checked first, so that the (parallel) loop cannot throw; the first bad s is named.
@@ -384,7 +401,26 @@ void ArcLengthTable::u_at(const Eigen::Ref<const CurveVector<double>>& s, Eigen:
   // About 0.2 us a query: a second core pays from a few thousand on (measured
   // with bench_curves' row).
   parallel_chunks(s.size(), 4096, [&](std::ptrdiff_t a, std::ptrdiff_t b) {
-    for (std::ptrdiff_t i = a; i < b; ++i) u[i] = u_at(s[i]);
+    // As u_at(s[i]) one by one, with the starting guesses kLanes at a time.
+    int ks[kLanes], count = 0;
+    double targets[kLanes], guesses[kLanes];
+    std::ptrdiff_t where[kLanes];
+    auto flush = [&] {
+      inverse_guesses(ks, targets, count, guesses);
+      for (int l = 0; l < count; ++l) u[where[l]] = finish_u(ks[l], targets[l], guesses[l]);
+      count = 0;
+    };
+    for (std::ptrdiff_t i = a; i < b; ++i) {
+      double target;
+      const int k = locate(s[i], target);
+      if (k < 0) {
+        u[i] = t_[-1 - k];
+        continue;
+      }
+      ks[count] = k, targets[count] = target, where[count] = i;
+      if (++count == kLanes) flush();
+    }
+    if (count) flush();
   }, 1024);
 }
 

@@ -57,7 +57,11 @@ class ArcLengthTable {
   double integral_from_entry(int k, double t) const;  // g(t) - s_k, t in [t_k, t_(k+1)]
   double two_halves(int segment, double a, double mid, double b) const;
   void build_inverse_guess();
-  double inverse_guess(int k, double target) const;  // u_at's start in table interval k, s = s_k + target
+  static constexpr int kLanes = 4;  // queries whose starting guesses are computed side by side
+  // u_at's starts for count <= kLanes queries s = s_k + target in table intervals k.
+  void inverse_guesses(const int* k, const double* target, int count, double* out) const;
+  int locate(double s, double& target) const;  // table interval of s (-1 - k: u is t_k); throws outside
+  double finish_u(int k, double target, double x) const;  // u_at's own iteration from x
 
   int degree_ = 0;
   std::vector<double> knots_;          // #S+1
