@@ -5,7 +5,8 @@ evaluation and mixing, writing the new action in bulk), against what the NLA cos
 evaluate the same edit frame by frame: two strips with the second at influence alpha (the
 warp: one strip scaled by 1/w), then scene.frame_set on every frame. The NLA writes nothing:
 it only evaluates the pose; ours leaves an action. Each blend row also records the largest
-difference between the two results' bone locations on sampled frames (both are the lerp)."""
+difference between the two results' bone locations on sampled frames (both are the lerp).
+dtw_align: two 2,000-frame takes of 60 joints, against the issue's 0.5 s bar."""
 import time
 
 import bpy
@@ -90,7 +91,24 @@ def locations_at(arm, frames):
     return np.array(out)
 
 
+def dtw_row(ctx):
+    """mn.dtw_align of two 2,000-frame takes of 60 joints (D = 180): a pose path and the same
+    path re-timed; ours alone (the issue's bar: under 0.5 s)."""
+    import marionette.native as native
+    n = 500 if ctx.quick else 2000
+    rng = np.random.default_rng(3)
+    phase, speed = rng.uniform(0, 6, size=180), rng.uniform(0.005, 0.03, size=180)
+    pose = lambda s: np.sin(speed * s[:, None] + phase)  # noqa: E731
+    u = np.linspace(0, 1, n)
+    a, b = pose(np.arange(n, dtype=np.float64)), pose((n - 1) * (u + 0.1 * np.sin(2 * np.pi * u)))
+    t0 = time.perf_counter()
+    native.dtw_align(a, b)
+    ours = (time.perf_counter() - t0) * 1e3
+    ctx.record("dtw_align (60 joints)", n, ours, "none (the issue's bar: 500 ms)", 500.0, joints=60)
+
+
 def run(ctx):
+    dtw_row(ctx)
     frames = 1000 if ctx.quick else 10000
     arm = armature()
     a, b = dense_action("bench_a", frames, 1), dense_action("bench_b", frames, 2)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "arrays.h"
+#include "marionette/motion/dtw_align.h"
 #include "marionette/motion/fcurve_evaluate.h"
 #include "marionette/motion/hermite_evaluate.h"
 #include "marionette/motion/hermite_fit.h"
@@ -106,4 +107,28 @@ is Blender's Bezier key pair with handles (k_i + h/3, v_i + s_i h/3), (k_i+1 - h
 Channel c's keys are rows starts[c]:starts[c+1] of co, handle_left, handle_right ((K, 2) each:
 time, value) and interpolation ((K,) 0 CONSTANT, 1 LINEAR, 2 BEZIER); extrapolation (C,) 0
 CONSTANT, 1 LINEAR. Returns (values, slopes), each (S, C) float64, slopes as dy/dt.)doc");
+  m.def(
+      "dtw_align",
+      [](const py::object& a, const py::object& b) {
+        const auto A = matrix_of(a, "A"), B = matrix_of(b, "B");
+        Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> path;
+        Eigen::VectorXd tau;
+        double cost = 0;
+        {
+          py::gil_scoped_release release;
+          marionette::dtw_align(A.rows, B.rows, path, tau, cost);
+        }
+        py::array_t<std::int32_t> p({path.rows(), Eigen::Index(2)});
+        std::copy(path.data(), path.data() + path.size(), p.mutable_data());
+        py::array_t<double> t(tau.size());
+        std::copy(tau.data(), tau.data() + tau.size(), t.mutable_data());
+        return py::make_tuple(p, t, cost);
+      },
+      py::arg("A"), py::arg("B"),
+      R"doc(Dynamic time warping of two motions on the Euclidean pose distance.
+
+A (F1, D), B (F2, D) float64 poses (e.g. joint positions, flattened). Returns (path, tau, cost):
+path (P, 2) int32 frame pairs (i, j), monotone from (0, 0) to (F1-1, F2-1) in steps (1,0), (0,1),
+(1,1), of least total distance cost; tau (F1,) float64 the frame of B matched to each frame of A
+(mean of its pairs' j), non-decreasing: a warp curve for blending A with B(tau).)doc");
 }
