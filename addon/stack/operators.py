@@ -263,8 +263,9 @@ class MARIONETTE_OT_deformer_apply(_StackOperator, bpy.types.Operator):
             self.report({'WARNING'}, "Applied deformer was not first, result may not be as expected")
         name = d.name
         stack_ops.remove_deformer(obj, index)
-        evaluate.forget(obj)
-        handlers.request(obj)
+        for user in [o for o in bpy.data.objects if o.data == obj.data]:  # (a mesh shared by several)
+            evaluate.forget(user)
+            handlers.request(user)
         self.report({'INFO'}, "Applied %s" % name)
         return {'FINISHED'}
 

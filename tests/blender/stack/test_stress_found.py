@@ -105,3 +105,33 @@ def test_a_first_deformer_that_fails_shows_the_rest_not_the_origin(open_fixture)
     got = evaluated_positions(obj)
     assert obj.marionette.deformers[0].error != ""
     assert np.array_equal(got, rest)
+
+
+def test_applying_on_a_linked_duplicate_updates_the_other(open_fixture):
+    """stress (--seed 1019 --steps 3,9,10,22): a linked duplicate (one mesh, two objects) of
+    the stress scene's Body, its Skin applied: Body's stack kept what it had made from the
+    old rest (turned off and on again, it gave another result). Apply now forgets the
+    stacks of every object of the mesh."""
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(os.environ.get("MARIONETTE_SOURCE", "."), "tests", "stress"))
+    import steps
+    open_fixture("cage")
+    steps.build_scene()
+    body = bpy.data.objects[steps.BODY]
+    evaluated_positions(body)
+    make_active(body)
+    assert bpy.ops.object.duplicate(linked=True) == {'FINISHED'}
+    twin = bpy.context.active_object
+    assert twin != body and twin.data == body.data
+    index = [d.kind for d in twin.marionette.deformers].index('SKIN')
+    evaluated_positions(twin)
+    assert bpy.ops.marionette.deformer_apply(index=index) == {'FINISHED'}
+    shown = evaluated_positions(body)
+    flags = [d.show_viewport for d in body.marionette.deformers]
+    for d in body.marionette.deformers:
+        d.show_viewport = False
+    evaluated_positions(body)
+    for d, f in zip(body.marionette.deformers, flags):
+        d.show_viewport = f
+    assert np.array_equal(evaluated_positions(body), shown)
