@@ -153,7 +153,8 @@ class Job:
         out = set()
         for key, entry in manifest["frames"].items():
             path = self.frame_path(int(key))
-            if png_size(path) == size and os.path.getsize(path) == entry.get("bytes"):
+            if png_size(path) == size and os.path.getsize(path) == entry.get("bytes") \
+                    and sha256_file(path) == entry.get("sha256"):
                 out.add(int(key))
         return out
 
@@ -381,7 +382,13 @@ def run(root):
     except FileNotFoundError:
         pass
     local = Local(job)
-    ok = local.bake() and local.render()
+    try:
+        ok = local.bake() and local.render()
+    except FarmError as ex:  # e.g. a frame path resolving outside the job: stop everything, say why
+        local._stop_all()
+        job.data.update(state="failed", message=str(ex), running={})
+        job.save()
+        raise
     d = job.data
     if local._cancel_requested():
         d.update(state="cancelled", message="cancelled")

@@ -191,6 +191,15 @@ def test_frame_folder_outside_is_refused(shot, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
+    # A frame that is a symlink to a file outside: refused, the job says failed, the file is untouched.
+    outside = tmp_path / "outside.png"
+    os.rename(out / "frames" / "frame_0001.png", outside)
+    os.symlink(outside, out / "frames" / "frame_0001.png")
+    before = outside.read_bytes()
+    result = submit(shot, out, "--frames", "1", "--chunk", 1)
+    assert result.returncode != 0 and "outside the job folder" in result.stderr
+    assert job_json(out)["state"] == "failed" and outside.read_bytes() == before
+    # frames/ itself a symlink to a folder outside.
     os.rename(out / "frames", tmp_path / "old_frames")
     os.symlink(elsewhere, out / "frames")
     result = submit(shot, out, "--frames", "1", "--chunk", 1)
