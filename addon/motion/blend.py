@@ -3,16 +3,18 @@ FRAME: every frame mixed as poses (poses.mix: rotations by slerp, the rest by le
 CONTROL_POINTS: keys and handles lerped, both actions keyed at the same frames, so alpha 0 and
 1 give the inputs back exactly; KNOTS: keys paired in order and their times blended too,
 t_j = (1 - alpha) t1_j + alpha t2_j (a channel whose key counts differ is first resampled on
-both sides to as many knots, evenly over its own keys' span, and the report says so)."""
+both sides to as many knots, evenly over its own keys' span, and the report says so).
+align (FRAME only): B is first time-aligned to A by dynamic time warping on the shared channels'
+values (rotations as quaternions), and each frame of A blends with B at its matched frame."""
 import math
 
 import bpy
 import numpy as np
-from bpy.props import EnumProperty, FloatProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
 from .channels import Channels, Refused, concatenate, find_action, hermite_keys, read_action
 from .common import MotionOperator, unit_interval
-from .poses import frame_span, mix
+from .poses import aligned_times, frame_span, mix
 
 KEY_TIME_TOLERANCE = 1e-4  # Blender's own "on the key" distance
 
@@ -88,6 +90,9 @@ class MARIONETTE_OT_action_blend(MotionOperator, bpy.types.Operator):
         ('FRAME', "Frames", "Every frame mixed as poses: rotations by slerp, the rest by lerp"),
         ('CONTROL_POINTS', "Control Points", "Keys and handles lerped: both keyed at the same frames"),
         ('KNOTS', "Knots", "Keys paired in order, their times blended too")))
+    align: BoolProperty(name="Align", default=False,
+                        description="FRAME: time-align B to A first (dynamic time warping on the poses), "
+                                    "blending on A's frames")
 
     def default_name(self):
         return "%s_%s_blend" % (self.action_a, self.action_b)
@@ -99,6 +104,16 @@ class MARIONETTE_OT_action_blend(MotionOperator, bpy.types.Operator):
         A, B = read_action(a), read_action(b)
         if not len(A) or not len(B):
             raise Refused("%s has no F-curves" % (a.name if not len(A) else b.name))
+        if self.align and self.level != 'FRAME':
+            raise Refused("align works at the FRAME level")
+        if self.level == 'FRAME' and self.align:
+            lo, hi = frame_span(A)
+            frames = np.arange(lo, hi + 1, dtype=np.float64)
+            b_lo, b_hi = frame_span(B)
+            times_b = aligned_times(A, B, frames, np.arange(b_lo, b_hi + 1, dtype=np.float64), (a, b))
+            out = mix(A, B, frames, np.full(len(frames), alpha), (a, b), times_b=times_b)
+            return out, a, False, "%d channels blended on %s's frames %d..%d at alpha %g, %s aligned to it" % (
+                len(out), a.name, lo, hi, alpha, b.name)
         if self.level == 'FRAME':
             lo, hi = frame_span(A, B)
             frames = np.arange(lo, hi + 1, dtype=np.float64)

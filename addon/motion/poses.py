@@ -73,17 +73,19 @@ def _power(q, alpha):
     return native.slerp(np.broadcast_to(_IDENTITY, q.shape).copy(), q, alpha)
 
 
-def mix(A, B, frames, alpha, actions, additive=False, reference=None, skip=()):
+def mix(A, B, frames, alpha, actions, additive=False, reference=None, skip=(), times_b=None):
     """Channels with one key per frame of `frames` (handles to be Blender's auto-clamped ones): A's and B's channels (Channels)
-    mixed with weights alpha ((F,) in [0, 1]). Channels only one animates keep its values
+    mixed with weights alpha ((F,) in [0, 1]); B is read at times_b ((F,), default the frames:
+    an alignment's matched frames). Channels only one animates keep its values
     (an additive layer's only-layer channels: its change from the reference alone)."""
     frames = np.asarray(frames, dtype=np.float64)
     alpha = np.asarray(alpha, dtype=np.float64)
+    times_b = frames if times_b is None else np.asarray(times_b, dtype=np.float64)
     ia, ib = A.index(), B.index()
     paths = [p for p in A.paths if p not in skip] + [p for p in B.paths if p not in ia and p not in skip]
     both = [p for p in paths if p in ia and p in ib]
     YA = A.evaluate(frames, [ia[p] for p in both])[0] if both else np.empty((len(frames), 0))
-    YB = B.evaluate(frames, [ib[p] for p in both])[0] if both else np.empty((len(frames), 0))
+    YB = B.evaluate(times_b, [ib[p] for p in both])[0] if both else np.empty((len(frames), 0))
     col = {p: j for j, p in enumerate(both)}
     out = {}
     if additive:
@@ -119,7 +121,7 @@ def mix(A, B, frames, alpha, actions, additive=False, reference=None, skip=()):
         for p, y in zip(only_a, A.evaluate(frames, [ia[p] for p in only_a])[0].T):
             out[p] = y
     if only_b:
-        yb = B.evaluate(frames, [ib[p] for p in only_b])[0]
+        yb = B.evaluate(times_b, [ib[p] for p in only_b])[0]
         if additive:
             yb = alpha[:, None] * (yb - B.evaluate(np.array([reference]), [ib[p] for p in only_b])[0])
         for p, y in zip(only_b, yb.T):
@@ -139,3 +141,32 @@ def frame_span(*channels):
     lo = int(np.floor(min(r[0] for r in ranges) + 1e-6))
     hi = int(np.ceil(max(r[1] for r in ranges) - 1e-6))
     return lo, hi
+
+
+def pose_features(channels, frames, paths, actions):
+    """(F, D) pose rows for an alignment: the channels' values at the frames, rotations as
+    quaternions (in the owner's Euler order) kept in one hemisphere frame to frame."""
+    index = channels.index()
+    Y = channels.evaluate(frames, [index[p] for p in paths])[0]
+    col = {p: j for j, p in enumerate(paths)}
+    for kind, prefix, group, order in rotation_groups(paths, actions):
+        cols = [col[p] for p in group]
+        q = _unit(_to_quat(kind, Y[:, cols], order), prefix or "rotation")
+        flip = np.cumprod(np.where((q[1:] * q[:-1]).sum(axis=1) < 0, -1.0, 1.0))
+        q[1:] *= flip[:, None]
+        keep = [c for c in range(Y.shape[1]) if c not in cols]
+        Y = np.column_stack([Y[:, keep], q])
+        col = {p: keep.index(j) for p, j in col.items() if j in keep}
+    return Y
+
+
+def aligned_times(A, B, frames_a, frames_b, actions):
+    """B's frame matched to each of frames_a by dynamic time warping (mn.dtw_align) on the
+    shared channels' values."""
+    paths = [p for p in A.paths if p in B.index()]
+    if not paths:
+        raise Refused("the actions share no channel to align on")
+    fa = pose_features(A, frames_a, paths, actions)
+    fb = pose_features(B, frames_b, paths, actions)
+    _, tau, _ = native.dtw_align(fa, fb)
+    return frames_b[0] + tau

@@ -14,6 +14,7 @@ class MotionSettings(bpy.types.PropertyGroup):
                                              ('CONTROL_POINTS', "Control Points", "Lerp keys and handles"),
                                              ('KNOTS', "Knots", "Lerp keys paired in order, times too")))
     additive: BoolProperty(name="Additive", default=False, description="Layer: add the second's change")
+    align: BoolProperty(name="Align", default=False, description="Frame blend: time-align the second first")
 
 
 class MARIONETTE_PT_motion(bpy.types.Panel):
@@ -36,8 +37,11 @@ class MARIONETTE_PT_motion(bpy.types.Panel):
         layout.prop(s, "level", text="")
         row = layout.row(align=True)
         row.prop(s, "alpha")
+        if s.level == 'FRAME':
+            row.prop(s, "align", text="", icon='TIME')
         op = row.operator("marionette.action_blend", text="Blend")
         op.action_a, op.action_b, op.alpha, op.level = s.action_a, s.action_b, s.alpha, s.level
+        op.align = s.align and s.level == 'FRAME'
         row = layout.row(align=True)
         row.prop(s, "additive")
         op = row.operator("marionette.action_layer", text="Layer")

@@ -6,6 +6,7 @@ import sys
 
 import bpy
 import numpy as np
+import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import motion_testing as mt  # noqa: E402
@@ -45,3 +46,28 @@ def test_a_known_retiming_is_aligned_back_within_a_frame(native):
     assert np.abs(want - t).max() > 20  # the retiming moves frames far: aligning is not the identity
     err = np.abs((matched + 1) - want)
     assert err.max() <= 1.0, "worst %.3f frames" % err.max()
+
+
+def test_aligned_blend_keeps_two_takes_in_phase(rng):
+    mt.fresh()
+    ob, a = mt.keyed_object(rng, range(1, 121, 8), "a", 'QUATERNION', props=())
+    tau = mt.linear_tau("tau", [(1, 1), (60, 30), (150, 120)])  # B: A slowed down, then sped up
+    bpy.ops.marionette.action_time_warp(action=a.name, warp_curve=tau.name, name="b")
+    b = bpy.data.actions["b"]
+    before = (mt.snapshot(a), mt.snapshot(b))
+    for align in (True, False):
+        assert bpy.ops.marionette.action_blend(action_a=a.name, action_b=b.name, alpha=0.5, align=align,
+                                               name="ab%d" % align) == {'FINISHED'}
+    t = np.arange(1, 121)
+    la = world_positions(ob, a, t)
+    err = {align: np.abs(world_positions(ob, bpy.data.actions["ab%d" % align], t) - la).max()
+           for align in (True, False)}
+    step = np.abs(np.diff(la, axis=0)).max()  # A's largest move in one frame
+    # aligned, B at its matched frame shows A's pose: the blend stays on A within a frame's motion
+    assert err[True] <= step, (err, step)
+    assert err[False] > 5 * err[True], err  # unaligned, the two takes are out of phase
+    assert (mt.snapshot(a), mt.snapshot(b)) == before
+    n = len(bpy.data.actions)
+    with pytest.raises(RuntimeError):  # align is for the FRAME level
+        bpy.ops.marionette.action_blend(action_a=a.name, action_b=b.name, level='KNOTS', align=True)
+    assert len(bpy.data.actions) == n
