@@ -10,6 +10,7 @@ parameters whichever other steps run: both come from random.Random("S:i").
 import json
 import os
 import random
+import shutil
 import sys
 import tempfile
 import time
@@ -137,4 +138,7 @@ def main():
             seconds=time.time() - start, log=log if job.get("log") else None)
 
 
-main()
+try:
+    main()
+finally:  # (a crash leaves it: the runner names the step that crashed)
+    shutil.rmtree(steps.CTX.tmp, ignore_errors=True) if steps.CTX.tmp != "/tmp" else None
