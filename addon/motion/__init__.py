@@ -2,7 +2,7 @@
 import importlib
 
 # Submodules in registration order, each with register()/unregister().
-_submodule_names = ("ui", "time_warp", "blend", "layer")
+_submodule_names = ("ui", "time_warp", "blend", "layer", "transition")
 _registered = []
 
 

@@ -1,6 +1,6 @@
 """The Motion panel of the Marionette tab: the motion-editing operators on named actions."""
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 
 class MotionSettings(bpy.types.PropertyGroup):
@@ -15,6 +15,7 @@ class MotionSettings(bpy.types.PropertyGroup):
                                              ('KNOTS', "Knots", "Lerp keys paired in order, times too")))
     additive: BoolProperty(name="Additive", default=False, description="Layer: add the second's change")
     align: BoolProperty(name="Align", default=False, description="Frame blend: time-align the second first")
+    frames: IntProperty(name="Frames", default=10, min=1, description="Transition length")
 
 
 class MARIONETTE_PT_motion(bpy.types.Panel):
@@ -46,6 +47,10 @@ class MARIONETTE_PT_motion(bpy.types.Panel):
         row.prop(s, "additive")
         op = row.operator("marionette.action_layer", text="Layer")
         op.base, op.layer, op.alpha, op.additive = s.action_a, s.action_b, s.alpha, s.additive
+        row = layout.row(align=True)
+        row.prop(s, "frames")
+        op = row.operator("marionette.action_transition", text="Transition")
+        op.action_a, op.action_b, op.frames = s.action_a, s.action_b, s.frames
 
 
 classes = (MotionSettings, MARIONETTE_PT_motion)
