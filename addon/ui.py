@@ -2,12 +2,16 @@
 import bpy
 
 
-class MARIONETTE_PT_main(bpy.types.Panel):
-    bl_label = "Marionette"
-    bl_idname = "MARIONETTE_PT_main"
+class SidebarPanel:
+    """Mixin for a panel of the Marionette tab in the 3D Viewport's sidebar."""
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Marionette"
+
+
+class MARIONETTE_PT_main(SidebarPanel, bpy.types.Panel):
+    bl_label = "Marionette"
+    bl_idname = "MARIONETTE_PT_main"
 
     def draw(self, context):
         from . import native
@@ -15,12 +19,9 @@ class MARIONETTE_PT_main(bpy.types.Panel):
         layout.label(text="Native core %s" % native.__version__, icon='CHECKMARK')
 
 
-class SubPanel:
+class SubPanel(SidebarPanel):
     """Mixin for a sub-panel of the Marionette tab, shown when the active
     object is an `object_type`."""
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
     bl_parent_id = "MARIONETTE_PT_main"
     object_type = 'MESH'
 

@@ -58,3 +58,27 @@ def matrix_rows(matrix):
     noise) and np.array(matrix), which walks it as a sequence of Vectors, 12 us."""
     rows = len(matrix)
     return np.fromiter(chain.from_iterable(matrix), dtype=np.float64, count=rows * len(matrix[0])).reshape(rows, -1)
+
+
+def submodules_registrar(package, names):
+    """register() and unregister() for a package whose submodules (names, in order) each
+    register themselves: imported and registered in order, unregistered in reverse, and a
+    failure part-way unregisters what did register (nothing is left half-registered)."""
+    import importlib
+    registered = []
+
+    def unregister():
+        while registered:
+            registered.pop().unregister()
+
+    def register():
+        try:
+            for name in names:
+                module = importlib.import_module("." + name, package)
+                module.register()
+                registered.append(module)
+        except Exception:
+            unregister()
+            raise
+    return register, unregister
+

@@ -2,21 +2,17 @@
 retargeting and reduction add their sub-panels under this one (bl_parent_id)."""
 import bpy
 
+from ..ui import SidebarPanel
 
-class MocapSubPanel:
+
+class MocapSubPanel(SidebarPanel):
     """Mixin for a sub-panel of the Mocap panel."""
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
     bl_parent_id = "MARIONETTE_PT_mocap"
 
 
-class MARIONETTE_PT_mocap(bpy.types.Panel):
+class MARIONETTE_PT_mocap(SidebarPanel, bpy.types.Panel):
     bl_label = "Mocap"
     bl_idname = "MARIONETTE_PT_mocap"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
     bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):

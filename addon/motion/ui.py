@@ -2,6 +2,8 @@
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
+from ..ui import SidebarPanel
+
 
 class MotionSettings(bpy.types.PropertyGroup):
     """The panel's fields (scene-wide): which actions the buttons edit."""
@@ -18,12 +20,9 @@ class MotionSettings(bpy.types.PropertyGroup):
     frames: IntProperty(name="Frames", default=10, min=1, description="Transition length")
 
 
-class MARIONETTE_PT_motion(bpy.types.Panel):
+class MARIONETTE_PT_motion(SidebarPanel, bpy.types.Panel):
     bl_label = "Motion"
     bl_idname = "MARIONETTE_PT_motion"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "Marionette"
     bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):
